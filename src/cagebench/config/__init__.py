@@ -1,0 +1,120 @@
+"""One TOML schema for a case, loaded into typed objects (SI inside).
+
+    case = load_case("geometry/6208-crown-improved.toml", ["cage.claw_length_mm=2.5"])
+
+Every bad value raises ConfigError naming the key, the value and what is allowed.
+"""
+from __future__ import annotations
+
+import copy
+import hashlib
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python < 3.11
+    import tomli as tomllib
+
+from .bearing import Bearing, parse_bearing
+from .cage import Cage, parse_cage
+from .errors import ConfigError
+from .materials import Material, Materials, parse_materials
+from .mesh import MeshOptions, parse_mesh
+from .operating import (Lubricant, Operating, Simulation, parse_lubricant, parse_operating,
+                        parse_simulation)
+from .reader import Section
+
+__all__ = ["Case", "ConfigError", "load_case", "parse_case", "apply_overrides", "Bearing", "Cage",
+           "Material", "Materials", "MeshOptions", "Operating", "Lubricant", "Simulation"]
+
+SECTIONS = ("case", "bearing", "cage", "materials", "mesh", "operating", "lubricant", "simulation")
+
+
+@dataclass(frozen=True)
+class Case:
+    name: str
+    source: str              # file it came from ("" if built in memory)
+    raw: dict                # the TOML tables after overrides, as given
+    bearing: Bearing
+    cage: Cage
+    materials: Materials
+    mesh: MeshOptions
+    operating: Operating
+    lubricant: Lubricant
+    simulation: Simulation
+
+    def digest(self, *sections: str, extra: dict | None = None) -> str:
+        """Content hash of the named raw sections (dotted paths allowed), for caches."""
+        picked = {}
+        for name in sections:
+            node = self.raw
+            for part in name.split("."):
+                node = node.get(part, {}) if isinstance(node, dict) else {}
+            picked[name] = node
+        if extra:
+            picked["extra"] = extra
+        text = json.dumps(picked, sort_keys=True, default=str)
+        return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def parse_override(text: str) -> tuple[list[str], object]:
+    """'section.key=value' -> (['section', 'key'], value); value read as TOML, else as a string."""
+    if "=" not in text:
+        raise ConfigError("--set", text, "section.key=value")
+    path, value = text.split("=", 1)
+    parts = [p.strip() for p in path.strip().split(".")]
+    if len(parts) < 2 or not all(parts):
+        raise ConfigError("--set", text, "section.key=value, e.g. cage.claw_length_mm=2.5")
+    try:
+        value = tomllib.loads(f"v = {value.strip()}")["v"]
+    except tomllib.TOMLDecodeError:
+        value = value.strip()
+    return parts, value
+
+
+def apply_overrides(raw: dict, overrides) -> dict:
+    raw = copy.deepcopy(raw)
+    for text in overrides or ():
+        parts, value = parse_override(text)
+        node = raw
+        for p in parts[:-1]:
+            node = node.setdefault(p, {})
+            if not isinstance(node, dict):
+                raise ConfigError(".".join(parts), value, f"a key inside a table ({p} is a value)")
+        node[parts[-1]] = value
+    return raw
+
+
+def parse_case(raw: dict, source: str = "") -> Case:
+    unknown = sorted(set(raw) - set(SECTIONS))
+    if unknown:
+        raise ConfigError(unknown[0], "[...]", "a section among " + ", ".join(SECTIONS))
+    head = Section("case", raw.get("case"))
+    name = head.string("name", Path(source).stem if source else "case")
+    head.string("description", "")
+    head.finish()
+    for required in ("bearing", "cage", "materials"):
+        if required not in raw:
+            raise ConfigError(required, "<missing>", f"a [{required}] table")
+    bearing = parse_bearing(Section("bearing", raw["bearing"]))
+    cage = parse_cage(Section("cage", raw["cage"]), bearing)
+    materials = parse_materials(Section("materials", raw["materials"]))
+    mesh = parse_mesh(Section("mesh", raw.get("mesh")))
+    operating = parse_operating(Section("operating", raw.get("operating")))
+    lubricant = parse_lubricant(Section("lubricant", raw.get("lubricant")))
+    simulation = parse_simulation(Section("simulation", raw.get("simulation")))
+    return Case(name, source, raw, bearing, cage, materials, mesh, operating, lubricant, simulation)
+
+
+def load_case(path, overrides=()) -> Case:
+    """Read a TOML case file, apply `--set` overrides, validate, return the typed Case."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError("CONFIG", str(path), "an existing TOML file")
+    try:
+        raw = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as e:
+        raise ConfigError("CONFIG", str(path), f"valid TOML ({e})") from None
+    return parse_case(apply_overrides(raw, overrides), str(path))

@@ -1,0 +1,77 @@
+"""[cage]: cage type, guidance and the structural parameters (SI inside, mm in the file).
+
+Exact definitions of the crown-cage parameters: docs/geometry.md.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .bearing import Bearing
+from .errors import ConfigError
+from .reader import MM, Section
+
+CAGE_TYPES = ("crown", "window")
+GUIDANCE = ("outer-land", "inner-land", "ball")
+
+
+@dataclass(frozen=True)
+class Cage:
+    type: str
+    guidance: str
+    pocket_clearance: float        # diametral: pocket diameter − ball diameter, m
+    bore: float
+    outer_diameter: float
+    # crown-cage structure (None for a window cage)
+    claw_length: float | None      # axial height of the claw tips above the pocket centre plane
+    bottom_thickness: float | None # axial wall from pocket bottom to back face
+    modification_radius: float     # radius of the relief cut between pockets; 0 = none
+    relief_depth: float            # depth of that cut into the back face
+    claw_thickness: float | None   # wall thickness of the claw shell around the pocket
+    beam_front_offset: float       # axial position of the beam front face from the pocket centre plane
+    width: float | None            # window cage: axial width
+    min_wall: float                # thinnest wall allowed anywhere
+    max_snap_interference: float   # (D − snap opening)/D allowed for assembly
+
+    def pocket_radius(self, ball_diameter: float) -> float:
+        """R_p = (D + pocket clearance)/2, since the clearance is diametral."""
+        return 0.5 * (ball_diameter + self.pocket_clearance)
+
+    def guide_clearance(self, bearing: Bearing) -> float | None:
+        """Radial gap to the guiding land (None for ball guidance)."""
+        if self.guidance == "outer-land":
+            return 0.5 * (bearing.outer_land_diameter - self.outer_diameter)
+        if self.guidance == "inner-land":
+            return 0.5 * (self.bore - bearing.inner_land_diameter)
+        return None
+
+
+def parse_cage(s: Section, bearing: Bearing) -> Cage:
+    D = bearing.ball_diameter
+    ctype = s.choice("type", CAGE_TYPES)
+    guidance = s.choice("guidance", GUIDANCE)
+    cp = s.number("pocket_clearance_mm", lo=0.0, hi=0.25 * D / MM, lo_open=True, scale=MM)
+    bore = s.number("bore_mm", lo=bearing.inner_land_diameter / MM, hi=bearing.pitch_diameter / MM,
+                    lo_open=True, hi_open=True, scale=MM)
+    od = s.number("outer_diameter_mm", lo=bearing.pitch_diameter / MM, hi=bearing.outer_land_diameter / MM,
+                  lo_open=True, hi_open=True, scale=MM)
+    min_wall = s.number("min_wall_mm", 0.5, lo=0.0, lo_open=True, hi=5.0, scale=MM)
+    snap = s.number("max_snap_interference", 0.20, lo=0.0, hi=0.5, lo_open=True)
+    if ctype == "crown":
+        Rp = 0.5 * (D + cp)
+        claw = s.number("claw_length_mm", lo=0.0, hi=Rp / MM, lo_open=True, hi_open=True, scale=MM)
+        bottom = s.number("bottom_thickness_mm", lo=0.0, hi=D / MM, lo_open=True, scale=MM)
+        mod_r = s.number("modification_radius_mm", 0.0, lo=0.0, hi=bearing.pitch_diameter / MM, scale=MM)
+        depth = s.number("relief_depth_mm", 1.0, lo=0.0, lo_open=True, hi=D / MM, scale=MM)
+        claw_t = s.number("claw_thickness_mm", 1.5, lo=0.0, lo_open=True, hi=D / MM, scale=MM)
+        beam = s.number("beam_front_offset_mm", 0.0, lo=-Rp / MM, hi=Rp / MM, lo_open=True, hi_open=True, scale=MM)
+        if beam >= claw:
+            raise ConfigError(s.key("beam_front_offset_mm"), beam / MM,
+                              f"< claw_length_mm = {claw / MM} (the claws stand above the beams)")
+        width = None
+    else:
+        claw = bottom = claw_t = None
+        mod_r, depth, beam = 0.0, 0.0, 0.0
+        width = s.number("width_mm", lo=D / MM, hi=bearing.width / MM, lo_open=True, scale=MM)
+    s.finish()
+    return Cage(ctype, guidance, cp, bore, od, claw, bottom, mod_r, depth, claw_t, beam, width,
+                min_wall, snap)

@@ -1,0 +1,92 @@
+"""[materials.cage], [materials.rings], [materials.balls]: density, E(T), ν(T), CTE."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import ConfigError
+from .reader import MPA, Section
+
+BODIES = ("cage", "rings", "balls")
+
+
+@dataclass(frozen=True)
+class Material:
+    key: str                      # dotted config key, for error messages
+    name: str
+    density: float                # kg/m³
+    youngs_modulus_table: tuple   # ((T_c, E_pa), ...), T increasing; one row = constant
+    poisson_table: tuple          # ((T_c, nu), ...)
+    thermal_expansion: float      # 1/K
+    extrapolate: bool
+
+    @property
+    def reference_temperature_c(self) -> float:
+        """The first entry of the E(T) table: E_ref is taken there."""
+        return self.youngs_modulus_table[0][0]
+
+    @property
+    def youngs_modulus_ref(self) -> float:
+        return self.youngs_modulus_table[0][1]
+
+    def youngs_modulus(self, temperature_c: float) -> float:
+        """E(T) by linear interpolation; outside the table only if extrapolation was asked for."""
+        return _interpolate(self.youngs_modulus_table, temperature_c, self.extrapolate,
+                            self.key + ".youngs_modulus_mpa")
+
+    def poisson_ratio(self, temperature_c: float | None = None) -> float:
+        if temperature_c is None:
+            return self.poisson_table[0][1]
+        return _interpolate(self.poisson_table, temperature_c, self.extrapolate, self.key + ".poisson_ratio")
+
+    @property
+    def poisson_varies(self) -> bool:
+        return len({v for _, v in self.poisson_table}) > 1
+
+
+def _interpolate(table, t, extrapolate, key):
+    x = np.array([r[0] for r in table])
+    y = np.array([r[1] for r in table])
+    if len(x) == 1:
+        return float(y[0])
+    if not (x[0] <= t <= x[-1]):
+        if not extrapolate:
+            raise ConfigError(key.replace(".youngs_modulus_mpa", "") + " temperature", t,
+                              f"a temperature inside the table [{x[0]}, {x[-1]}] °C, or extrapolate = true")
+        i = 0 if t < x[0] else -2
+        return float(y[i] + (y[i + 1] - y[i]) * (t - x[i]) / (x[i + 1] - x[i]))
+    return float(np.interp(t, x, y))
+
+
+def _table(s: Section, k: str, lo, hi, scale, lo_open=True):
+    v = s.table_or_number(k, lo=lo, hi=hi, lo_open=lo_open, x_name="temperature_c", scale=scale, x_lo=-273.15)
+    if isinstance(v, list):
+        return tuple(tuple(r) for r in v)
+    return ((25.0, v),)
+
+
+def parse_material(s: Section) -> Material:
+    name = s.string("name", "")
+    rho = s.number("density_kg_m3", lo=0, lo_open=True, hi=30000)
+    E = _table(s, "youngs_modulus_mpa", 0, 2e6, MPA)
+    nu = _table(s, "poisson_ratio", 0.0, 0.5, 1.0, lo_open=False)
+    if any(v >= 0.5 for _, v in nu):
+        raise ConfigError(s.key("poisson_ratio"), s.table.get("poisson_ratio"), "in [0, 0.5)")
+    cte = s.number("thermal_expansion_per_k", 0.0, lo=0.0, hi=1e-3)
+    extrapolate = s.boolean("extrapolate", False)
+    s.finish()
+    return Material(s.name, name, rho, E, nu, cte, extrapolate)
+
+
+@dataclass(frozen=True)
+class Materials:
+    cage: Material
+    rings: Material
+    balls: Material
+
+
+def parse_materials(s: Section) -> Materials:
+    mats = {b: parse_material(s.sub(b)) for b in BODIES}
+    s.finish()
+    return Materials(**mats)
