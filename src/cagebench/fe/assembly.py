@@ -24,7 +24,7 @@ from skfem.quadrature import get_quadrature
 
 STIFFNESS_INTORDER = 2
 MASS_INTORDER = 4
-_CHUNK = 4096  # elements per vectorised block
+_CHUNK = 8192  # elements per vectorised block
 
 
 def elastic_basis(femesh, order: int = 2, intorder: int = STIFFNESS_INTORDER) -> Basis:
@@ -75,14 +75,49 @@ def _chunks(n):
         yield slice(s, min(n, s + _CHUNK))
 
 
-def _assemble(blocks, n_dof):
-    """Sum of COO element blocks -> CSR (duplicates summed)."""
-    A = None
-    for data, rows, cols in blocks:
-        part = sp.csr_matrix((data.ravel(), (rows.ravel(), cols.ravel())), shape=(n_dof, n_dof))
-        A = part if A is None else A + part
-    A.sum_duplicates()
-    return A
+def _pattern(mesh):
+    """Node-level CSR pattern (indptr, indices) and the position of every element
+    entry (a, b) in it, (n_el, 10, 10); cached on the mesh."""
+    cached = getattr(mesh, "_cagebench_pattern", None)
+    if cached is not None:
+        return cached
+    nodes = _element_nodes(mesh).astype(np.int64)
+    n = mesh.doflocs.shape[1]
+    keys = (nodes[:, :, None] * n + nodes[:, None, :]).ravel()
+    order = np.argsort(keys, kind="stable")
+    sorted_keys = keys[order]
+    new = np.empty(len(keys), dtype=bool)
+    new[0], new[1:] = True, sorted_keys[1:] != sorted_keys[:-1]
+    unique = sorted_keys[new]
+    position = np.empty(len(keys), dtype=np.int64)
+    position[order] = np.cumsum(new) - 1
+    position = position.reshape(len(nodes), 10, 10)
+    rows = unique // n
+    indptr = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=n))])
+    cached = (indptr.astype(np.int64), (unique % n).astype(np.int32), position)
+    mesh._cagebench_pattern = cached
+    return cached
+
+
+def _scalar_csr(mesh, values) -> sp.csr_matrix:
+    """Scalar CSR from element blocks values (n_el, 10, 10)."""
+    indptr, indices, position = _pattern(mesh)
+    data = np.bincount(position.ravel(), weights=values.ravel(), minlength=len(indices))
+    n = mesh.doflocs.shape[1]
+    return sp.csr_matrix((data, indices, indptr), shape=(n, n))
+
+
+def _block_csr(mesh, values) -> sp.csr_matrix:
+    """Vector CSR (3 × 3 block per node pair) from element blocks values[i][j] (n_el, 10, 10)."""
+    indptr, indices, position = _pattern(mesh)
+    pos = position.ravel()
+    data = np.empty((3, 3, len(indices)))
+    for i in range(3):
+        for j in range(3):
+            data[i, j] = np.bincount(pos, weights=values[i][j].ravel(), minlength=len(indices))
+    n = mesh.doflocs.shape[1]
+    data = np.ascontiguousarray(data.transpose(2, 0, 1))
+    return sp.bsr_matrix((data, indices, indptr), shape=(3 * n, 3 * n)).tocsr()
 
 
 def _vector_dofs(nodes):
@@ -102,24 +137,21 @@ def stiffness(basis: Basis, E: float, nu: float, intorder: int = STIFFNESS_INTOR
     mesh = basis.mesh
     nodes = _element_nodes(mesh)
     _, W, _, dN = _reference(intorder)
-    n_dof = 3 * mesh.doflocs.shape[1]
 
-    def blocks():
-        for c in _chunks(len(nodes)):
-            det, G = _geometry(mesh, nodes[c], dN)
-            Gw = G * (det * W)[:, :, None, None]
-            ne = len(det)
-            # A[e, a, i, b, j] = Σ_q w |J| dN_a/dx_i dN_b/dx_j
-            A = np.einsum("eqai,eqbj->eaibj", Gw, G, optimize=True)
-            trace = np.einsum("eakbk->eab", A)
-            Ke = lam * A + mu * A.transpose(0, 1, 4, 3, 2)
-            Ke += mu * np.einsum("eab,ij->eaibj", trace, np.eye(3))
-            dofs = _vector_dofs(nodes[c])
-            yield (Ke.reshape(ne, 30, 30), np.repeat(dofs, 30, axis=1),
-                   np.tile(dofs, (1, 30)))
-
-    K = _assemble(blocks(), n_dof)
-    return ((K + K.T) * 0.5).tocsr()
+    Kc = np.empty((3, 3, len(nodes), 10, 10))     # Kc[i, j, e, a, b] = K_e[(a,i), (b,j)]
+    for c in _chunks(len(nodes)):
+        det, G = _geometry(mesh, nodes[c], dN)
+        ne = len(det)
+        Gs = (G * np.sqrt(det * W)[:, :, None, None]).reshape(ne, -1, 30)
+        # A[e, a, i, b, j] = Σ_q w |J| dN_a/dx_i dN_b/dx_j
+        A = (Gs.transpose(0, 2, 1) @ Gs).reshape(ne, 10, 3, 10, 3)
+        trace = np.einsum("eakbk->eab", A)
+        # K[(a,i),(b,j)] = λ g_ai g_bj + μ g_aj g_bi + μ δ_ij g_a·g_b
+        for i in range(3):
+            for j in range(3):
+                Kc[i, j, c] = lam * A[:, :, i, :, j] + mu * A[:, :, j, :, i]
+            Kc[i, i, c] += mu * trace
+    return _block_csr(mesh, Kc)
 
 
 def scalar_mass(mesh, rho: float = 1.0, intorder: int = MASS_INTORDER) -> sp.csr_matrix:
@@ -127,14 +159,11 @@ def scalar_mass(mesh, rho: float = 1.0, intorder: int = MASS_INTORDER) -> sp.csr
     nodes = _element_nodes(mesh)
     _, W, N, dN = _reference(intorder)
 
-    def blocks():
-        for c in _chunks(len(nodes)):
-            det, _ = _geometry(mesh, nodes[c], dN)
-            Me = rho * np.einsum("eq,aq,bq->eab", det * W, N, N)
-            n = nodes[c]
-            yield Me, np.repeat(n, 10, axis=1), np.tile(n, (1, 10))
-
-    return _assemble(blocks(), mesh.doflocs.shape[1])
+    Me = np.empty((len(nodes), 10, 10))
+    for c in _chunks(len(nodes)):
+        det, _ = _geometry(mesh, nodes[c], dN)
+        Me[c] = rho * np.einsum("eq,aq,bq->eab", det * W, N, N)
+    return _scalar_csr(mesh, Me)
 
 
 def mass(basis: Basis, rho: float, intorder: int = MASS_INTORDER) -> sp.csr_matrix:

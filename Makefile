@@ -1,0 +1,33 @@
+# cagebench: `make demo` runs the main job on the default case, `make test` runs the tests.
+# Both create the virtual environment .venv/ on first use.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+CASE   ?= geometry/6208-crown-improved.toml
+DEMO   := results/demo
+
+.PHONY: install demo test bench clean-results
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e '.[test]'
+	touch $(STAMP)
+
+install: $(STAMP)
+
+demo: $(STAMP)
+	$(BIN)/cagebench check $(CASE)
+	$(BIN)/cagebench mesh $(CASE) --out $(DEMO)/mesh
+	$(BIN)/cagebench render-mesh $(CASE) --mesh $(DEMO)/mesh --out $(DEMO)/cage.png
+	@echo "demo results in $(DEMO)/"
+
+test: $(STAMP)
+	OMP_NUM_THREADS=2 $(BIN)/python -m pytest -q
+
+bench: $(STAMP)
+	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
+
+clean-results:
+	rm -rf results/demo
