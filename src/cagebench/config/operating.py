@@ -1,58 +1,252 @@
 """[operating], [lubricant], [simulation]: the running condition (dynamics stage).
 
-Speeds and loads are constants or time tables [[t_s, value], ...]; see docs/dynamics.md.
+Speeds and loads are constants, time tables [[t_s, value], ...] or ramps
+{from = ..., to = ..., start_s = ..., response_time_s = ...}; see docs/dynamics.md.
+The static-carry cross-check needs the bearing: `check_operating(case)`.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
-from .reader import RPM, Section
+from .errors import ConfigError
+from .reader import DEG, RPM, Section, check_number
 
+TRACTION_MODELS = ("four_point", "gupta", "solid", "coulomb", "none")
+RACE_DAMPING = ("none", "hunt-crossley", "linear")
+STARTS = ("equilibrium", "rest")
+
+
+# ---------------------------------------------------------------- [operating]
 
 @dataclass(frozen=True)
 class Operating:
     inner_speed: float | list      # rad/s, or [[t_s, rad/s], ...]
     outer_speed: float | list
-    axial_load: float | list       # N
-    radial_load: float | list      # N
-    moment: float | list           # N·m
+    axial_load: float | list       # N on the inner ring along +X
+    radial_load: float | list      # N on the inner ring along -Y
+    moment: float | list           # N·m about +Z (the plane of the radial load)
+    moment_y: float | list         # N·m about +Y
+    rotating_load: float | list    # N, radial load turning with the inner ring (unbalance)
+    rotating_load_phase: float     # rad, its direction at t = 0 from +Y towards +Z
     temperature_c: float
+
+
+def _programme(s: Section, k: str, default, *, lo, hi, scale=1.0):
+    """A constant, a time table, or a ramp {from, to, start_s, response_time_s}."""
+    v = s.table.get(k, default)
+    if isinstance(v, dict):
+        r = s.sub(k)
+        v0 = r.number("from", 0.0, lo=lo, hi=hi)
+        v1 = r.number("to", lo=lo, hi=hi)
+        t0 = r.number("start_s", 0.0, lo=0.0, hi=1e4)
+        tr = r.number("response_time_s", lo=0.0, hi=1e4)
+        r.finish()
+        if tr == 0.0:
+            return v1 * scale if t0 == 0.0 else [[0.0, v0 * scale], [t0, v0 * scale],
+                                                 [t0 * (1 + 1e-12) + 1e-12, v1 * scale]]
+        rows = [[t0, v0 * scale], [t0 + tr, v1 * scale]]
+        return rows
+    return s.table_or_number(k, default, lo=lo, hi=hi, scale=scale, x_lo=0.0)
 
 
 def parse_operating(s: Section) -> Operating:
     spd = dict(lo=-2e5, hi=2e5, scale=RPM)
     op = Operating(
-        inner_speed=s.table_or_number("inner_speed_rpm", 0.0, **spd),
-        outer_speed=s.table_or_number("outer_speed_rpm", 0.0, **spd),
-        axial_load=s.table_or_number("axial_load_n", 0.0, lo=-1e6, hi=1e6),
-        radial_load=s.table_or_number("radial_load_n", 0.0, lo=0.0, hi=1e6),
-        moment=s.table_or_number("moment_nm", 0.0, lo=-1e5, hi=1e5),
+        inner_speed=_programme(s, "inner_speed_rpm", 0.0, **spd),
+        outer_speed=_programme(s, "outer_speed_rpm", 0.0, **spd),
+        axial_load=_programme(s, "axial_load_n", 0.0, lo=-1e6, hi=1e6),
+        radial_load=_programme(s, "radial_load_n", 0.0, lo=0.0, hi=1e6),
+        moment=_programme(s, "moment_nm", 0.0, lo=-1e5, hi=1e5),
+        moment_y=_programme(s, "moment_y_nm", 0.0, lo=-1e5, hi=1e5),
+        rotating_load=_programme(s, "rotating_load_n", 0.0, lo=0.0, hi=1e6),
+        rotating_load_phase=s.number("rotating_load_phase_deg", 0.0, lo=-360.0, hi=360.0, scale=DEG),
         temperature_c=s.number("temperature_c", 25.0, lo=-100.0, hi=300.0),
     )
     s.finish()
     return op
 
 
+def programme_values(v) -> list[float]:
+    """All values a programme takes (a constant or a table's second column)."""
+    return [float(r[1]) for r in v] if isinstance(v, list) else [float(v)]
+
+
+# ---------------------------------------------------------------- [lubricant]
+
+@dataclass(frozen=True)
+class Traction:
+    model: str                     # one of TRACTION_MODELS
+    coefficients: dict             # names of cagebench.dynamics.traction.traction_params
+
+
+@dataclass(frozen=True)
+class PocketContact:
+    friction: float                # mu_bc (seed 000: 0.085)
+    damping: float                 # C_bc [N s/m], while in contact
+    film_stiffness: float          # K_c [N/m], 0 = off
+    regularisation_speed: float    # v_reg of mu tanh(v/v_reg) [m/s]
+    specific_wear_rate: float      # Archard K/H [m^3/(N m)]
+
+
+@dataclass(frozen=True)
+class LandContact:
+    friction: float                # mu_cl of the solid rub
+    solid_stiffness: float         # penalty stiffness [N/m]
+    solid_damping: float           # [N s/m]
+    contact_film: float            # minimum film below which the rub starts [m]
+    regularisation_speed: float    # [m/s]
+    specific_wear_rate: float      # Archard K/H [m^3/(N m)]
+
+
 @dataclass(frozen=True)
 class Lubricant:
     name: str
+    viscosity: float | None        # Pa s, constant (None: from the Vogel law)
+    vogel: tuple | None            # (A [Pa s], B [°C], C [°C]) of eta = A exp(B / (T + C))
+    pressure_viscosity: float      # alpha [1/Pa]
+    race_traction: Traction
+    race_damping: str              # none | hunt-crossley | linear
+    race_damping_value: float      # c_r [s/m] (Hunt-Crossley) or c [N s/m] (linear)
+    pocket: PocketContact
+    land: LandContact
     raw: dict = field(default_factory=dict)
+
+    def viscosity_at(self, temperature_c: float) -> float:
+        """Dynamic viscosity [Pa s]: the constant, or Vogel eta = A exp(B / (T + C))."""
+        if self.viscosity is not None:
+            return self.viscosity
+        A, B, C = self.vogel
+        return A * math.exp(B / (temperature_c + C))  # Vogel (1921), PHYSICS.md §3
+
+
+def _traction(s: Section) -> Traction:
+    model = s.choice("model", TRACTION_MODELS, "four_point")
+    pos = dict(lo=0.0, lo_open=True)
+    if model == "four_point":      # CASES.md B: 0 at 0, 0.050 at 1.0 m/s, -> 0.036
+        c = dict(mu_max=s.number("mu_max", 0.05, lo=0.0, lo_open=True, hi=1.0),
+                 v_m=s.number("speed_at_max_m_s", 1.0, **pos),
+                 mu_inf=s.number("mu_infinity", 0.036, lo=0.0, hi=1.0))
+        if not c["mu_max"] > c["mu_inf"]:
+            raise ConfigError(s.key("mu_infinity"), c["mu_inf"], f"< mu_max = {c['mu_max']}")
+    elif model == "gupta":
+        c = dict(A=s.number("a", lo=-1.0, hi=1.0), B=s.number("b_s_m", lo=-1e3, hi=1e3),
+                 C=s.number("c_s_m", lo=0.0, hi=1e4), D=s.number("d", lo=-1.0, hi=1.0))
+    elif model == "solid":
+        c = dict(B=s.number("slope_s_m", lo=0.0, hi=1e4), V=s.number("limit_speed_m_s", **pos),
+                 D=s.number("mu_limit", lo=0.0, hi=1.0))
+    elif model == "coulomb":
+        c = dict(mu_k=s.number("mu", lo=0.0, hi=1.0),
+                 v_reg=s.number("regularisation_speed_m_s", 0.1, **pos))
+    else:
+        c = {}
+    s.finish()
+    return Traction(model, c)
 
 
 def parse_lubricant(s: Section) -> Lubricant:
-    s.used.update(s.table)          # the dynamics stage reads and checks its keys
-    return Lubricant(s.string("name", ""), dict(s.table))
+    name = s.string("name", "")
+    eta = s.number("viscosity_mpas", None, lo=0.0, lo_open=True, hi=1e5, scale=1e-3, allow_none=True)
+    vogel = None
+    if any(s.has(k) for k in ("vogel_a_mpas", "vogel_b_c", "vogel_c_c")):
+        if eta is not None:
+            raise ConfigError(s.key("viscosity_mpas"), eta * 1e3,
+                              "either viscosity_mpas or the Vogel coefficients, not both")
+        vogel = (s.number("vogel_a_mpas", lo=0.0, lo_open=True, scale=1e-3),
+                 s.number("vogel_b_c", lo=0.0, hi=1e5), s.number("vogel_c_c", lo=-273.0, hi=1e4))
+    elif eta is None:
+        eta = 0.01                  # 10 mPa s, a light spindle oil
+    alpha = s.number("pressure_viscosity_per_pa", 1.5e-8, lo=0.0, hi=1e-6)
+    race = _traction(s.sub("race_traction"))
+    damping = s.choice("race_damping", RACE_DAMPING, "none")
+    damping_value = s.number("race_damping_value", 0.0, lo=0.0, hi=1e6)
+    p = s.sub("pocket")
+    pocket = PocketContact(
+        friction=p.number("friction", 0.085, lo=0.0, hi=1.0),
+        damping=p.number("damping_ns_m", 20.0, lo=0.0, hi=1e5),
+        film_stiffness=p.number("film_stiffness_n_m", 0.0, lo=0.0, hi=1e9),
+        regularisation_speed=p.number("regularisation_speed_m_s", 0.01, lo=0.0, lo_open=True, hi=10.0),
+        specific_wear_rate=p.number("specific_wear_rate_mm3_nm", 1e-6, lo=0.0, hi=1.0, scale=1e-9))
+    p.finish()
+    g = s.sub("land")
+    land = LandContact(
+        friction=g.number("friction", 0.1, lo=0.0, hi=1.0),
+        solid_stiffness=g.number("solid_stiffness_n_m", 2e7, lo=0.0, hi=1e11),
+        solid_damping=g.number("solid_damping_ns_m", 20.0, lo=0.0, hi=1e5),
+        contact_film=g.number("contact_film_um", 1.0, lo=0.0, hi=1e3, scale=1e-6),
+        regularisation_speed=g.number("regularisation_speed_m_s", 0.01, lo=0.0, lo_open=True, hi=10.0),
+        specific_wear_rate=g.number("specific_wear_rate_mm3_nm", 1e-6, lo=0.0, hi=1.0, scale=1e-9))
+    g.finish()
+    s.finish()
+    return Lubricant(name, eta, vogel, alpha, race, damping, damping_value, pocket, land, dict(s.table))
 
+
+# ---------------------------------------------------------------- [simulation]
 
 @dataclass(frozen=True)
 class Simulation:
-    t_end: float
+    t_end: float                   # s
     rtol: float
+    atol: float                    # dimensionless, times a length/speed/rate scale
+    sample_interval: float         # s between stored samples
+    max_steps: int
+    start: str                     # "equilibrium" | "rest"
+    gravity: float                 # m/s² along -Y (0 = off)
+    modal_damping: float           # zeta of the cage modes (flexible cage, later)
+    n_strips: int                  # strips of the traction integration
+    chunk_steps: int               # steps between progress updates
     raw: dict = field(default_factory=dict)
 
 
 def parse_simulation(s: Section) -> Simulation:
     t_end = s.number("t_end_s", 0.1, lo=0.0, lo_open=True, hi=100.0)
-    rtol = s.number("rtol", 1e-6, lo=0.0, lo_open=True, hi=0.1)
-    s.used.update(s.table)
-    return Simulation(t_end, rtol, dict(s.table))
+    sim = Simulation(
+        t_end=t_end,
+        rtol=s.number("rtol", 1e-6, lo=0.0, lo_open=True, hi=0.1),
+        atol=s.number("atol", 1e-6, lo=0.0, lo_open=True, hi=0.1),
+        sample_interval=s.number("sample_interval_s", 1e-5, lo=0.0, lo_open=True, hi=t_end),
+        max_steps=s.integer("max_steps", 50_000_000, lo=1, hi=10 ** 10),
+        start=s.choice("start", STARTS, "equilibrium"),
+        gravity=s.number("gravity_m_s2", 9.81, lo=0.0, hi=1e4),
+        modal_damping=s.number("modal_damping", 0.02, lo=0.0, hi=1.0),
+        n_strips=s.integer("n_strips", 9, lo=1, hi=64),
+        chunk_steps=s.integer("chunk_steps", 2000, lo=1, hi=10 ** 7),
+        raw=dict(s.table),
+    )
+    s.finish()
+    return sim
+
+
+# ---------------------------------------------------------------- cross-checks
+
+def check_operating(case) -> None:
+    """Checks that need the bearing: a load it cannot carry statically is rejected.
+
+    Cheap rules first (a radial load needs balls in contact on both sides; a moment
+    without axial preload on a single bearing), then the quasi-static solver at the
+    largest loads of the programmes, which must converge.
+    """
+    op, b = case.operating, case.bearing
+    fa = max(abs(v) for v in programme_values(op.axial_load))
+    fr = max(programme_values(op.radial_load)) + max(programme_values(op.rotating_load))
+    if b.type == "angular-contact" and b.arrangement == "single":
+        if min(programme_values(op.axial_load)) <= 0.0:
+            raise ConfigError("operating.axial_load_n", op.axial_load,
+                              "> 0 at all times (a single angular-contact bearing carries thrust one way)")
+    # a rough static capacity: C0 = f0 Z D^2 cos(alpha) with f0 = 12.3 MPa (ISO 76, ball bearings)
+    alpha = b.free_contact_angle
+    c0 = 12.3e6 * b.n_balls * b.ball_diameter ** 2 * max(math.cos(alpha), 0.5)
+    equivalent = max(0.6 * fr + 0.5 * fa, fr)       # ISO 76 static equivalent load
+    if equivalent > 4.0 * c0:
+        key = "operating.radial_load_n" if fr >= fa else "operating.axial_load_n"
+        raise ConfigError(key, fr if fr >= fa else fa,
+                          f"a static equivalent load <= 4 C0 = {4 * c0:.0f} N (ISO 76 capacity of "
+                          f"this bearing; beyond it the contacts yield)")
+    for name, v in (("inner_speed_rpm", op.inner_speed), ("outer_speed_rpm", op.outer_speed)):
+        for x in programme_values(v):
+            check_number(f"operating.{name}", x / RPM, -2e5, 2e5)
+    try:
+        from cagebench.dynamics.run import static_carry_check
+    except ImportError:
+        return
+    static_carry_check(case)

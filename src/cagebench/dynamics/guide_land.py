@@ -121,14 +121,13 @@ def land_contact_full(cage_pos, cage_vel, cage_omega_x, land_pos, land_vel,
             # contact point on the cage: outer surface (+u) or bore (-u)
             ry, rz = sgn * R * uy, sgn * R * uz
             # cage material point minus land material point velocity
-            px, py, pz = 0.0, cage_pos[1] + ry - land_pos[1], cage_pos[2] + rz - land_pos[2]
+            py, pz = cy + ry, cz + rz
             sx = cage_vel[0] - land_vel[0]
             sy = vy + cage_omega_x * (-rz) - land_omega_x * (-pz)
             sz = vz + cage_omega_x * ry - land_omega_x * py
             sn = sy * uy + sz * uz
             sy -= sn * uy
             sz -= sn * uz
-            _ = px
             vslide = math.sqrt(sx * sx + sy * sy + sz * sz)
             if vslide > 0.0:
                 f = -mu_cl * math.tanh(vslide / v_reg) * Fsolid / vslide

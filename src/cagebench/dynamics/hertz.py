@@ -112,12 +112,12 @@ def hertz_exact(Q, Rx, Ry, E_eff):
 
     R_major, R_minor = (Ry, Rx) if Ry >= Rx else (Rx, Ry)
     ratio = R_major / R_minor
-    if ratio < 1.0 + 1e-10:
+    if ratio < 1.0 + 1e-6:
         # circular contact: a^3 = 3 Q R_c / (2 E'), delta = a^2 / R_c (Johnson 3.4)
         a = (1.5 * Q * R_major / E_eff) ** (1.0 / 3.0)
         return dict(a=a, b=a, delta=a * a / R_major,
                     p_max=3.0 * Q / (2.0 * math.pi * a * a), k=1.0)
-    k = brentq(lambda kk: _curvature_ratio_exact(kk) - ratio, 1.0 + 1e-9, 1e4,
+    k = brentq(lambda kk: _curvature_ratio_exact(kk) - ratio, 1.0 + 1e-7, 1e4,
                xtol=1e-14, rtol=1e-14)
     e2 = 1.0 - 1.0 / (k * k)
     Ki, Ei = ellipk(e2), ellipe(e2)

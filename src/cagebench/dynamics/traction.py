@@ -9,7 +9,9 @@ Parameter vector ``params`` (float64, length 6; build it with `traction_params`)
 =========== ===================================================================
 model       params
 =========== ===================================================================
-GUPTA = 0   [A, B, C, D, 0, 0]: mu = (A + B v) exp(-C v) + D   (v [m/s], C [s/m])
+GUPTA = 0   [A, B, C, D, v_reg, 0]: mu = (A + B v) exp(-C v) + D (v [m/s], C [s/m]);
+            it jumps to A + D at v = 0+ unless A = -D; v_reg > 0 multiplies
+            by tanh(v / v_reg) to remove the jump (0 = off)
 SOLID = 1   [B, V, D, 0, 0, 0]: mu = B v for v <= V, D beyond    (B [s/m], V [m/s])
 FOUR_POINT  [A, B, C, D, mu_max, v_m]: Gupta form fitted by `four_point_params`
 = 2         to mu(0) = 0, mu(v_m) = mu_max, mu'(v_m) = 0, mu -> mu_inf
@@ -44,6 +46,8 @@ def traction_coefficient(model, params, v):
     u = abs(v)
     if model == GUPTA or model == FOUR_POINT:
         mu = (params[0] + params[1] * u) * math.exp(-params[2] * u) + params[3]
+        if model == GUPTA and params[4] > 0.0:
+            mu *= math.tanh(u / params[4])
     elif model == SOLID:
         mu = params[0] * u if u <= params[1] else params[2]
     else:
@@ -83,7 +87,7 @@ def four_point_params(mu_max, v_m, mu_inf):
 def traction_params(model, **kw):
     """Parameter vector for ``model`` (id or name) from named coefficients.
 
-    gupta: A, B, C, D; solid: B, V, D; four_point: mu_max, v_m, mu_inf;
+    gupta: A, B, C, D, optional v_reg; solid: B, V, D; four_point: mu_max, v_m, mu_inf;
     coulomb: mu_k, v_reg. Returns (model_id, params float64[6]).
     """
     if isinstance(model, str):
@@ -93,6 +97,7 @@ def traction_params(model, **kw):
     p = np.zeros(N_PARAMS)
     if model == GUPTA:
         p[:4] = kw["A"], kw["B"], kw["C"], kw["D"]
+        p[4] = kw.get("v_reg", 0.0)
     elif model == SOLID:
         if kw["V"] <= 0.0:
             _config_error("traction.V", kw["V"], "> 0")
@@ -112,7 +117,7 @@ def traction_params(model, **kw):
 def _config_error(key, value, allowed):
     from cagebench.config import ConfigError  # lazy: config is another helper's
 
-    raise ConfigError(key, value, allowed)
+    raise ConfigError(key, value, str(allowed))
 
 
 # ---------------------------------------------------------------- vector helpers

@@ -142,9 +142,11 @@ def stiffness(basis: Basis, E: float, nu: float, intorder: int = STIFFNESS_INTOR
     for c in _chunks(len(nodes)):
         det, G = _geometry(mesh, nodes[c], dN)
         ne = len(det)
-        Gs = (G * np.sqrt(det * W)[:, :, None, None]).reshape(ne, -1, 30)
-        # A[e, a, i, b, j] = Σ_q w |J| dN_a/dx_i dN_b/dx_j
-        A = (Gs.transpose(0, 2, 1) @ Gs).reshape(ne, 10, 3, 10, 3)
+        wd = det * W                      # some rules have a negative weight
+        Gs = (G * np.sqrt(np.abs(wd))[:, :, None, None]).reshape(ne, -1, 30)
+        Gt = Gs * np.sign(wd)[:, :, None] if np.any(wd < 0) else Gs
+        # A[e, a, i, b, j] = Σ_q w |J| dN_a/dx_i dN_b/dx_j  (exactly symmetric)
+        A = (Gt.transpose(0, 2, 1) @ Gs).reshape(ne, 10, 3, 10, 3)
         trace = np.einsum("eakbk->eab", A)
         # K[(a,i),(b,j)] = λ g_ai g_bj + μ g_aj g_bi + μ δ_ij g_a·g_b
         for i in range(3):

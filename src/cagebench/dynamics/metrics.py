@@ -1,0 +1,139 @@
+"""Run metrics of PHYSICS.md §10 from sampled histories (rigid cage).
+
+Every metric is taken over the analysis window t >= SETTLE_FRACTION * t_end (the
+start-up is dropped), from the stored samples; wear integrals come from the exact
+running integrals of the state (not from samples, so pocket impacts are not missed).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import rhs as R
+from .bodies import (IP_TRACTION, P_D, P_DM, P_KN, P_M_CAGE, P_TRACTION)
+from .state import ACC_LAND_PV, ACC_POCKET_PV, ACC_RACE_POWER
+
+SETTLE_FRACTION = 0.2
+RPM = 60.0 / (2.0 * math.pi)
+
+
+def cage_speed_theory(w_i, w_o, D, dm, alpha):
+    """n_c,th = 1/2 [n_i (1 - gamma) + n_o (1 + gamma)], gamma = D cos(alpha)/d_m (seed 003)."""
+    gamma = D * math.cos(alpha) / dm
+    return 0.5 * (w_i * (1.0 - gamma) + w_o * (1.0 + gamma))
+
+
+def whirl(t, yc, zc):
+    """Whirl speed of the cage mass centre (slope of its unwrapped orbit angle) [rad/s]
+    and the whirl-velocity deviation ratio sigma_v = std(v)/mean(v) (seed 003)."""
+    ang = np.unwrap(np.arctan2(zc, yc))
+    rate = np.polyfit(t, ang, 1)[0] if len(t) > 2 else 0.0
+    v = np.hypot(np.gradient(yc, t), np.gradient(zc, t)) if len(t) > 2 else np.zeros(1)
+    sigma = float(np.std(v) / np.mean(v)) if np.mean(v) > 0 else 0.0
+    return float(rate), sigma
+
+
+def archard_rate(acc, t, k_wear):
+    """Time-averaged Archard wear rate W = (1/T) int k P V dt [m^3/s] (seed 004)."""
+    T = t[-1] - t[0]
+    return k_wear * (acc[-1] - acc[0]) / T if T > 0 else 0.0
+
+
+def wear_trend(acc, t, k_wear):
+    """Relative change of the wear rate from the first to the second half of the
+    window, (W2 - W1)/mean(W): > 0 growing (unstable), < 0 settling (seed 004)."""
+    if len(t) < 4:
+        return 0.0
+    m = len(t) // 2
+    w1 = archard_rate(acc[:m + 1], t[:m + 1], k_wear)
+    w2 = archard_rate(acc[m:], t[m:], k_wear)
+    mean = 0.5 * (w1 + w2)
+    return float((w2 - w1) / mean) if mean > 0 else 0.0
+
+
+def traction_slope(model):
+    """Low-slip traction slope d mu / d v at v -> 0 [s/m] of the race contacts."""
+    from .traction import traction_coefficient
+
+    if model.ip[IP_TRACTION] < 0:
+        return 0.0
+    v = 1e-6
+    return float(traction_coefficient(model.ip[IP_TRACTION], model.p[P_TRACTION:P_TRACTION + 6], v) / v)
+
+
+def kannel_bupara(model, Q_mean, F_pocket):
+    """Damping number D = 8 C^2 / (M k) (Kannel & Bupara, seed 004): C = mu'(0) Q the
+    ball-race 'damping' (F = C v), M the cage mass, k the ball-pocket spring rate
+    dF/dd = 1.5 K_n^(2/3) F^(1/3) at the mean pocket force."""
+    C = traction_slope(model) * Q_mean
+    if F_pocket <= 0.0 or C == 0.0:
+        return 0.0
+    k = 1.5 * model.p[P_KN] ** (2.0 / 3.0) * F_pocket ** (1.0 / 3.0)
+    return float(8.0 * C * C / (model.p[P_M_CAGE] * k))
+
+
+def summary_metrics(res) -> dict:
+    """The summary.json metrics of a run (engineering units in the key names)."""
+    t = res.t
+    if len(t) < 2:
+        return dict(elapsed_s=res.stats.get("elapsed_s"), steps=res.stats.get("steps"))
+    m = t >= t[0] + SETTLE_FRACTION * (t[-1] - t[0])
+    tw = t[m]
+    p = res.model.p
+    lub = getattr(res.model, "lubricant", None)
+    w_i = res.d(R.DG_SPEED_INNER)[m]
+    w_o = res.d(R.DG_SPEED_OUTER)[m]
+    w_c = res.cage_omega[m, 0]
+    Qi, Qo = res.per_ball(R.DG_QI)[m], res.per_ball(R.DG_QO)[m]
+    ai, ao = res.per_ball(R.DG_ALPHA_I)[m], res.per_ball(R.DG_ALPHA_O)[m]
+    w = Qi + Qo
+    alpha = float(np.sum(0.5 * (ai + ao) * w) / np.sum(w)) if np.sum(w) > 0 else 0.0
+    n_th = cage_speed_theory(float(np.mean(w_i)), float(np.mean(w_o)), p[P_D], p[P_DM], alpha)
+    n_c = float(np.mean(w_c))
+    # whirl of the cage centre about the centre of the guiding ring (outer ring: origin)
+    cp = res.cage_position[m]
+    if res.model.ip[5] == 1:                     # inner-land guidance
+        cp = cp - res.ring_position[m]
+    whirl_rate, sigma_v = whirl(tw, cp[:, 1], cp[:, 2])
+    torque = -res.d(R.DG_TORQUE_INNER)[m] * 1e3    # N mm, drive torque of the inner ring
+    fn = res.per_ball(R.DG_POCKET_FN)[m]
+    land = np.hypot(res.d(R.DG_LAND_FY)[m], res.d(R.DG_LAND_FZ)[m]) + res.d(R.DG_LAND_SOLID)[m]
+    acc = res.accumulators[m]
+    kp = res.model.info.get("pocket_wear_k", 1e-15)
+    kl = res.model.info.get("land_wear_k", 1e-15)
+    xb = res.ball_position[m, :, 0]
+    fn_pos = fn[fn > 0]
+    out = dict(
+        t_end_s=float(t[-1]), window_start_s=float(tw[0]),
+        inner_speed_rpm_mean=float(np.mean(w_i) * RPM),
+        cage_speed_rpm_mean=n_c * RPM,
+        cage_speed_rpm_theory=n_th * RPM,
+        cage_slip_rate=float((n_th - n_c) / n_th) if n_th != 0 else 0.0,
+        contact_angle_deg_mean=math.degrees(alpha),
+        whirl_ratio=float(whirl_rate / np.mean(w_i)) if np.mean(w_i) != 0 else 0.0,
+        whirl_deviation_ratio=sigma_v,
+        cage_eccentricity_um_max=float(np.max(np.hypot(cp[:, 1], cp[:, 2])) * 1e6),
+        pocket_force_max_n=float(np.max(fn)) if fn.size else 0.0,
+        pocket_force_mean_n=float(np.mean(fn)),
+        land_force_max_n=float(np.max(land)),
+        ball_load_inner_max_n=float(np.max(Qi)), ball_load_outer_max_n=float(np.max(Qo)),
+        friction_torque_nmm_mean=float(np.mean(torque)),
+        friction_torque_nmm_std=float(np.std(torque)),
+        friction_torque_nmm_peak_to_peak=float(np.ptp(torque)),
+        wear_rate_pocket_mm3_s=archard_rate(acc[:, ACC_POCKET_PV], tw, kp) * 1e9,
+        wear_rate_land_mm3_s=archard_rate(acc[:, ACC_LAND_PV], tw, kl) * 1e9,
+        wear_trend_pocket=wear_trend(acc[:, ACC_POCKET_PV], tw, kp),
+        wear_trend_land=wear_trend(acc[:, ACC_LAND_PV], tw, kl),
+        race_friction_power_w_mean=float((acc[-1, ACC_RACE_POWER] - acc[0, ACC_RACE_POWER])
+                                         / max(tw[-1] - tw[0], 1e-300)),
+        ball_axial_excursion_um=float(np.max(np.ptp(xb, axis=0)) * 1e6),
+        kannel_bupara_damping_number=kannel_bupara(
+            res.model, float(np.mean(Qi[Qi > 0])) if np.any(Qi > 0) else 0.0,
+            float(np.mean(fn_pos)) if fn_pos.size else 0.0),
+        elapsed_s=res.stats.get("elapsed_s"), steps=res.stats.get("steps"),
+        rejected_steps=res.stats.get("rejected_steps"),
+        rhs_evaluations=res.stats.get("rhs_evaluations"),
+    )
+    del lub
+    return out

@@ -1,0 +1,209 @@
+"""Run a bearing simulation: initial state, chunked compiled integration, results.
+
+    result = simulate(case, out_dir="results/run", t_end=0.01)
+
+Start "equilibrium": inner-ring displacement, ball positions and contact angles from
+the quasi-static solver (centrifugal force included), ball orbit and spin and cage
+speed from rolling kinematics; "rest": the static ball positions without speeds.
+A failed step raises `SimulationError` naming what failed and the time reached,
+after the partial results have been written.
+"""
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from . import integrator as I
+from . import programmes as prog
+from .bodies import P_GX, Model, build_model
+from .rhs import diag_size, rhs
+from .state import (ANGLES, BALL_SIZE, BALLS, RING, absolute_tolerances, cage_offset,
+                    error_weights)
+
+
+class SimulationError(RuntimeError):
+    """A step could not be taken; `t_reached` is the simulated time reached."""
+
+    def __init__(self, what: str, t_reached: float, out_dir=None):
+        self.what, self.t_reached, self.out_dir = what, t_reached, out_dir
+        where = f"; partial results in {out_dir}" if out_dir else ""
+        super().__init__(f"dynamics failed: {what} at t = {t_reached:.9g} s{where}")
+
+
+def _external_radial(case, model: Model, t=0.0):
+    """External radial force on the inner ring at t (radial load, rotating load, weight)."""
+    Fr = model.programme(prog.RADIAL_LOAD, t)
+    Frot = model.programme(prog.ROTATING_LOAD, t)
+    phase = case.operating.rotating_load_phase
+    fy = -Fr + Frot * math.cos(phase)
+    fz = Frot * math.sin(phase)
+    return fy, fz
+
+
+def static_solution(case, model: Model, centrifugal=True, t=0.0):
+    """Quasi-static equilibrium at the programme values at t (quasistatic.py)."""
+    from .quasistatic import quasi_static_for
+
+    mat, T = case.materials, case.operating.temperature_c
+    fy, fz = _external_radial(case, model, t)
+    fy += model.p[P_GX + 1] * model.info["ring_mass_kg"]          # ring weight (g along -Y)
+    return quasi_static_for(
+        case.bearing, mat.balls.youngs_modulus(T), mat.balls.poisson_ratio(T),
+        mat.rings.youngs_modulus(T), mat.rings.poisson_ratio(T),
+        Fa=model.programme(prog.AXIAL_LOAD, t), Fr=math.hypot(fy, fz),
+        load_angle=math.atan2(fz, fy), My=model.programme(prog.MOMENT_Y, t),
+        Mz=model.programme(prog.MOMENT_Z, t), omega_i=model.programme(prog.INNER_SPEED, t),
+        omega_o=model.programme(prog.OUTER_SPEED, t), ball_density=mat.balls.density,
+        centrifugal=centrifugal, tilt=True)
+
+
+def static_carry_check(case):
+    """ConfigError if the quasi-static solver finds no equilibrium at the largest loads."""
+    from cagebench.config import ConfigError
+
+    model = build_model(case)
+    times = sorted({0.0} | {r[0] for ch in range(prog.N_CHANNELS)
+                            for r in model.tab[ch, :model.rows[ch]]})
+    for t in times:
+        try:
+            static_solution(case, model, centrifugal=False, t=t)
+        except RuntimeError as e:
+            raise ConfigError("operating", f"loads at t = {t} s",
+                              f"loads the bearing can carry statically ({e})") from None
+
+
+def initial_state(case, model: Model, start: str | None = None) -> tuple[np.ndarray, dict]:
+    """State vector at t = 0 and a record of how it was built."""
+    start = start or case.simulation.start
+    b = case.bearing
+    D, dm, Z = b.ball_diameter, b.pitch_diameter, b.n_balls
+    y = np.zeros(model.size)
+    w_i, w_o = model.programme(prog.INNER_SPEED, 0.0), model.programme(prog.OUTER_SPEED, 0.0)
+    spinning = start == "equilibrium" and (w_i != 0.0 or w_o != 0.0)
+    qs = static_solution(case, model, centrifugal=spinning)
+    y[RING:RING + 5] = qs.displacement
+    loaded = (qs.Q_i > 0) | (qs.Q_o > 0)
+    alpha = float(np.mean(0.5 * (qs.alpha_i + qs.alpha_o)[loaded])) if loaded.any() else b.free_contact_angle
+    gamma = D * math.cos(alpha) / dm
+    w_c = 0.5 * (w_i * (1 - gamma) + w_o * (1 + gamma))       # seed 003 / Harris ch. 8
+    w_roll = dm / (2 * D) * (1 - gamma * gamma) * (w_o - w_i)   # relative to the cage, about X
+    for j in range(Z):
+        o = BALLS + BALL_SIZE * j
+        bc = qs.ball_center[j]
+        y[o:o + 3] = bc
+        if start == "equilibrium":
+            y[o + 3:o + 6] = (0.0, -w_c * bc[2], w_c * bc[1])
+            y[o + 6:o + 9] = (w_c + w_roll, 0.0, 0.0)
+    c0 = cage_offset(Z)
+    if start == "equilibrium":
+        y[c0 + 9] = w_c
+    y[ANGLES:ANGLES + 2] = 0.0
+    record = dict(start=start, cage_speed_kinematic=w_c, mean_contact_angle=alpha,
+                  static_residual=qs.residual, static_Q_inner=qs.Q_i.tolist(),
+                  static_Q_outer=qs.Q_o.tolist())
+    return y, record
+
+
+def tolerances(case, model: Model, rtol=None, atol=None):
+    sim, b = case.simulation, case.bearing
+    w = max(abs(v) for v in (model.tab[0, :model.rows[0], 1].tolist()
+                            + model.tab[1, :model.rows[1], 1].tolist() + [100.0]))
+    atol_v = absolute_tolerances(model.n_balls, model.n_modes, atol or sim.atol,
+                                 b.ball_diameter, w * 0.5 * b.pitch_diameter, w)
+    return (rtol or sim.rtol), atol_v
+
+
+def integrate(model: Model, y0, t_end, rtol, atol, dt_sample, *, chunk_steps=2000,
+              max_steps=50_000_000, h0=1e-7, h_min=1e-15, h_max=None, progress=None):
+    """Integrate from t = 0 to t_end; returns (t, Y, Diag, stats, status).
+
+    Samples every dt_sample. Never raises on a failed step: the caller decides.
+    """
+    n = y0.shape[0]
+    y = y0.astype(float).copy()
+    nd = diag_size(model.n_balls) if model.ip[0] == 0 else 1
+    diag = np.zeros(nd)
+    k1 = np.empty(n)
+    rhs(0.0, y, k1, model.p, model.ip, model.tab, model.rows, diag)
+    weight = error_weights(model.n_balls, model.n_modes) if model.ip[0] == 0 else np.ones(n)
+    if np.isscalar(atol):
+        atol = np.full(n, float(atol))
+    st = I.new_stats(0.0, h0, 0)
+    n_samples = int(math.floor(t_end / dt_sample * (1 + 1e-12))) + 1
+    cap = max(16, min(n_samples, 4096))
+    T, Y, DG = [], [], []
+    ot, oy, od = np.empty(cap), np.empty((cap, n)), np.empty((cap, nd))
+    status = I.RUNNING
+    h_max = h_max or 0.1 * t_end
+    budget = max_steps
+    while status == I.RUNNING:
+        status, k = I.dopri_chunk(y, k1, st, t_end, model.p, model.ip, model.tab, model.rows,
+                                  rtol, atol, weight, h_min, h_max, min(chunk_steps, budget),
+                                  dt_sample, ot, oy, od, diag)
+        T.append(ot[:k].copy())
+        Y.append(oy[:k].copy())
+        DG.append(od[:k].copy())
+        if progress is not None:
+            progress(st[I.S_T])
+        budget = max_steps - int(st[I.S_STEPS])
+        if status == I.RUNNING and budget <= 0:
+            status = -1
+    stats = dict(t_reached=float(st[I.S_T]), steps=int(st[I.S_STEPS]),
+                 rejected_steps=int(st[I.S_REJECTED]), rhs_evaluations=int(st[I.S_EVALS]),
+                 last_step_s=float(st[I.S_H]), nonfinite_trials=int(st[I.S_NAN]))
+    return np.concatenate(T), np.concatenate(Y), np.concatenate(DG), stats, status, y
+
+
+def simulate(case, out_dir=None, t_end=None, rigid_cage=True, progress_bar=True,
+             start=None, rtol=None, atol=None, model: Model | None = None, y0=None):
+    """Simulate `case` to t_end (default simulation.t_end_s); write DIR/run.h5 and
+    DIR/summary.json if out_dir is given; return a `Results`."""
+    from .metrics import summary_metrics
+    from .results import Results, write_results
+
+    if not rigid_cage:
+        raise NotImplementedError("the flexible cage is not built yet: use the rigid cage")
+    sim = case.simulation
+    t_end = float(t_end or sim.t_end)
+    model = model or build_model(case, rigid_cage=True)
+    wall0 = time.perf_counter()
+    if y0 is None:
+        y0, record = initial_state(case, model, start)
+    else:
+        record = dict(start="given")
+    rtol_, atol_v = tolerances(case, model, rtol, atol)
+    bar = None
+    if progress_bar:
+        from tqdm import tqdm
+        bar = tqdm(total=t_end, unit="s", unit_scale=True, desc=f"simulate {case.name}",
+                   bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} s [{elapsed}<{remaining}]")
+
+        def progress(t):
+            bar.n = min(t, t_end)
+            bar.refresh()
+    else:
+        progress = None
+    try:
+        t, Y, DG, stats, status, y_end = integrate(
+            model, y0, t_end, rtol_, atol_v, min(sim.sample_interval, t_end),
+            chunk_steps=sim.chunk_steps, max_steps=sim.max_steps, progress=progress)
+    finally:
+        if bar is not None:
+            bar.close()
+    stats["elapsed_s"] = time.perf_counter() - wall0
+    stats["status"] = {I.DONE: "done", -1: "max_steps"}.get(status, I.STATUS_TEXT.get(status, str(status)))
+    stats.update(rtol=rtol_, atol=float(atol or sim.atol), t_end=t_end)
+    res = Results(t=t, Y=Y, diag=DG, model=model, stats=stats, start=record, case_name=case.name,
+                  y_end=y_end)
+    res.summary = summary_metrics(res)
+    if out_dir is not None:
+        write_results(res, Path(out_dir), case)
+    if status not in (I.DONE,):
+        what = stats["status"]
+        if status == -1:
+            what = f"max_steps = {sim.max_steps} reached"
+        raise SimulationError(what, stats["t_reached"], out_dir)
+    return res

@@ -1,0 +1,89 @@
+"""State-vector layout of the bearing model (one flat float64 vector, SI).
+
+    [ring]   inner ring x, y, z, theta_y, theta_z, then their rates     (10)
+    [angles] inner ring spin angle phi_i, outer ring spin angle phi_o     (2)
+    [balls]  per ball: centre (3), velocity (3), angular velocity (3)   (9 Z)
+    [cage]   centre (3), angles phi_c, beta_y, beta_z (3),
+             velocity (3), angular velocity (3)                          (12)
+    [modal]  cage modal coordinates q (n_modes), then q' (n_modes)       (2 n)
+    [acc]    running integrals for wear and friction power (N_ACC), not
+             error-controlled: they do not feed back into the motion
+
+Inertial frame: X the bearing axis. The cage angles are a large spin phi_c about X
+followed by small tilts (beta_y, beta_z) about Y and Z (docs/dynamics.md).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+RING = 0            # x, y, z, theta_y, theta_z
+RING_RATE = 5       # their time derivatives
+ANGLES = 10         # phi_i, phi_o
+BALLS = 12
+BALL_SIZE = 9       # position 0:3, velocity 3:6, angular velocity 6:9
+CAGE_SIZE = 12      # position 0:3, angles 3:6, velocity 6:9, angular velocity 9:12
+
+# running integrals (acc block)
+ACC_POCKET_PV = 0   # int sum_j F_n v_slide dt over the pockets            [N m]
+ACC_LAND_PV = 1     # int F_solid v_slide dt at the guide land              [N m]
+ACC_RACE_POWER = 2  # int traction power at the ball-race contacts dt     [J]
+ACC_POCKET_POWER = 3  # int friction power in the pockets dt              [J]
+N_ACC = 4
+
+
+def cage_offset(n_balls: int) -> int:
+    return BALLS + BALL_SIZE * n_balls
+
+
+def modal_offset(n_balls: int) -> int:
+    return cage_offset(n_balls) + CAGE_SIZE
+
+
+def acc_offset(n_balls: int, n_modes: int) -> int:
+    return modal_offset(n_balls) + 2 * n_modes
+
+
+def state_size(n_balls: int, n_modes: int = 0) -> int:
+    return acc_offset(n_balls, n_modes) + N_ACC
+
+
+def ball_slice(j: int, part: str = "all") -> slice:
+    """Slice of ball j (0-based): part in 'position', 'velocity', 'omega', 'all'."""
+    o = BALLS + BALL_SIZE * j
+    k = {"position": 0, "velocity": 3, "omega": 6, "all": 0}[part]
+    return slice(o + k, o + (9 if part == "all" else k + 3))
+
+
+def error_weights(n_balls: int, n_modes: int) -> np.ndarray:
+    """1 for error-controlled components, 0 for the running integrals."""
+    w = np.ones(state_size(n_balls, n_modes))
+    w[acc_offset(n_balls, n_modes):] = 0.0
+    return w
+
+
+def absolute_tolerances(n_balls: int, n_modes: int, atol: float, length: float,
+                        speed: float, rate: float) -> np.ndarray:
+    """Per-component absolute tolerance: atol times a scale of that kind of quantity.
+
+    length [m] for positions, speed [m/s] for velocities, rate [rad/s] for angular
+    rates; angles use atol itself (radians), modal coordinates `length`.
+    """
+    n = state_size(n_balls, n_modes)
+    a = np.full(n, atol * length)
+    a[3:5] = atol * length / 0.01           # ring tilts [rad]: length over 10 mm
+    a[RING_RATE:RING_RATE + 3] = atol * speed
+    a[RING_RATE + 3:RING_RATE + 5] = atol * speed / 0.01
+    a[ANGLES:ANGLES + 2] = atol
+    for j in range(n_balls):
+        o = BALLS + BALL_SIZE * j
+        a[o + 3:o + 6] = atol * speed
+        a[o + 6:o + 9] = atol * rate
+    c = cage_offset(n_balls)
+    a[c + 3] = atol
+    a[c + 4:c + 6] = atol * length / 0.01
+    a[c + 6:c + 9] = atol * speed
+    a[c + 9:c + 12] = atol * rate
+    m = modal_offset(n_balls)
+    a[m + n_modes:m + 2 * n_modes] = atol * speed
+    a[acc_offset(n_balls, n_modes):] = 1.0
+    return a

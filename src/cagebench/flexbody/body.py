@@ -1,0 +1,145 @@
+"""The reduced flexible cage: what the dynamics and the stress recovery read.
+
+Modal coordinates q of the M-orthonormal basis Ψ (u = Ψ q, Ψᵀ M Ψ = I,
+Ψᵀ K Ψ = Λ = diag ω², Ψᵀ M Φ_rigid = 0). In the cage frame rotating at ω_c about X
+(PHYSICS §6):
+
+    q'' + 2ζΩ q' + (Λ − ω_c² S) q + 2 ω_c G q' = Φ_pᵀ F + ω_c² c
+
+Φ_p = Wᵀ Ψ (``pocket_map``, (Z, 6, n)) gives the work-conjugate pocket displacements
+u_p = Φ_p q and the modal force Φ_pᵀ F of the patch loads F (Z, 6), c = Ψᵀ f_cf1.
+Coordinates above ``frequency_limit_hz`` are treated quasi-statically (``retained``
+False): q_r = Λ_r⁻¹ Ψ_rᵀ (f + ω_c² f_cf1).
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from cagebench.fe.stress import equivalent_strain, strain_from_stress, von_mises
+
+REGION_NAMES = {0: "unclassified", 1: "pocket_bottom", 2: "claw_root", 3: "claw_tip",
+                4: "beam", 5: "back_ring"}
+
+
+@dataclass
+class FlexBody:
+    # mesh (m) and stress-recovery nodes
+    nodes: np.ndarray                  # (n_nodes, 3)
+    elements: np.ndarray               # (n_el, 10) skfem/VTK tet10 order
+    surface_nodes: np.ndarray          # (n_s,) indices into nodes
+    surface_regions: np.ndarray        # (n_s,) int8 codes of REGION_NAMES
+    # basis
+    eigenvalues: np.ndarray            # (n,) ω² (rad/s)² of the M-orthonormal basis at E
+    normal_mode_frequencies_hz: np.ndarray  # (n_f,) free–free flexible modes of the full model
+    mode_shapes: np.ndarray            # (n_nodes, 3, n) float32, m per unit q (kg^-1/2)
+    stress_shapes: np.ndarray          # (n_s, 6, n) float32, Pa per unit q, at E
+    # interfaces
+    pocket_map: np.ndarray             # (Z, 6, n) Φ_p = Wᵀ Ψ
+    pocket_centre_map: np.ndarray      # (Z, 3, n) pocket-centre displacement [axial, radial, circ]
+    pocket_centres: np.ndarray         # (Z, 3) m
+    pocket_radii: np.ndarray           # (Z,) m
+    pocket_frames: np.ndarray          # (Z, 3, 3) rows x_p, y_p, z_p
+    patch_area: np.ndarray             # (Z, 6) m²
+    patch_half_angle_deg: np.ndarray   # (Z, 6)
+    # rotating-frame modal matrices
+    spin_softening: np.ndarray         # (n, n) S = Ψᵀ M_⊥ Ψ
+    gyroscopic: np.ndarray             # (n, n) G = Ψᵀ M_G Ψ (skew)
+    centrifugal_load: np.ndarray       # (n,) c = Ψᵀ f_cf1, per unit ω_c²
+    damping_ratio: np.ndarray          # (n,) ζ
+    retained: np.ndarray               # (n,) bool: integrated (True) or quasi-static
+    frequency_limit_hz: float
+    rigid_mass_matrix: np.ndarray      # (6, 6) Φ_rᵀ M Φ_r of unit rigid modes about O
+    # material at which K and the stress shapes were computed
+    youngs_modulus: float              # Pa
+    poisson_ratio: float
+    density: float
+    temperature_c: float | None = None
+    youngs_modulus_ref: float | None = None
+    mesh_hash: str = ""
+    attrs: dict = field(default_factory=dict)
+
+    # ------------------------------------------------------------ derived
+    @property
+    def n_coordinates(self) -> int:
+        return len(self.eigenvalues)
+
+    @property
+    def n_pockets(self) -> int:
+        return len(self.pocket_centres)
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        """Frequencies of all basis vectors (Ritz values)."""
+        return np.sqrt(np.clip(self.eigenvalues, 0, None)) / (2 * np.pi)
+
+    @property
+    def mass(self) -> float:
+        return float(self.rigid_mass_matrix[0, 0])
+
+    def residual_pocket_flexibility(self) -> np.ndarray:
+        """(6Z, 6Z) Φ_p,r Λ_r⁻¹ Φ_p,rᵀ of the quasi-static coordinates (m/N)."""
+        P = self.pocket_map.reshape(-1, self.n_coordinates)[:, ~self.retained]
+        return (P / self.eigenvalues[~self.retained]) @ P.T
+
+    def residual_centrifugal_displacement(self) -> np.ndarray:
+        """(Z, 6) pocket displacement per unit ω_c² of the quasi-static coordinates."""
+        r = ~self.retained
+        P = self.pocket_map[:, :, r]
+        return P @ (self.centrifugal_load[r] / self.eigenvalues[r])
+
+    # ------------------------------------------------------------ maps
+    def modal_force(self, loads) -> np.ndarray:
+        """Φ_pᵀ F of patch loads F (Z, 6) in N (interface.pocket_loads splits vectors)."""
+        F = np.asarray(loads, dtype=float).reshape(self.n_pockets, 6)
+        return np.einsum("jkn,jk->n", self.pocket_map, F)
+
+    def pocket_displacements(self, q) -> np.ndarray:
+        """u_p = Φ_p q: (Z, 6) work-conjugate patch displacements (m)."""
+        return self.pocket_map @ np.asarray(q)
+
+    def static_coordinates(self, loads=None, omega: float = 0.0, spin_softening: bool = False):
+        """Quasi-static q for patch loads (Z, 6) and cage speed ω (rad/s):
+        (Λ − ω² S) q = Φ_pᵀ F + ω² c (S only if ``spin_softening``)."""
+        rhs = omega**2 * self.centrifugal_load
+        if loads is not None:
+            rhs = rhs + self.modal_force(loads)
+        if not spin_softening:
+            return rhs / self.eigenvalues
+        return np.linalg.solve(np.diag(self.eigenvalues) - omega**2 * self.spin_softening, rhs)
+
+    def surface_stress(self, q, block: int = 20000) -> np.ndarray:
+        """σ = Σ_i q_i S_i at the surface nodes: (n_s, 6) (Pa), accumulated in float64 blocks."""
+        q = np.asarray(q, dtype=float)
+        out = np.empty(self.stress_shapes.shape[:2])
+        for s in range(0, len(out), block):
+            out[s:s + block] = self.stress_shapes[s:s + block].astype(float) @ q
+        return out
+
+    def von_mises(self, q) -> np.ndarray:
+        return von_mises(self.surface_stress(q))
+
+    def equivalent_strain(self, q) -> np.ndarray:
+        return equivalent_strain(strain_from_stress(self.surface_stress(q), self.youngs_modulus,
+                                                    self.poisson_ratio), self.poisson_ratio)
+
+    def displacement(self, q) -> np.ndarray:
+        """Nodal displacement field (n_nodes, 3) of q."""
+        return self.mode_shapes.astype(float) @ np.asarray(q, dtype=float)
+
+    # ------------------------------------------------------------ temperature
+    def scaled(self, youngs_modulus: float, temperature_c: float | None = None) -> "FlexBody":
+        """The same body at another modulus, ν unchanged: K(E) = (E/E₀) K  (PHYSICS §6)
+        ⇒ Λ ∝ E, stress shapes ∝ E; Ψ, S, G, c, Φ_p unchanged (M is unchanged)."""
+        s = youngs_modulus / self.youngs_modulus
+        return dataclasses.replace(self, eigenvalues=self.eigenvalues * s,
+                                   normal_mode_frequencies_hz=self.normal_mode_frequencies_hz * np.sqrt(s),
+                                   stress_shapes=(self.stress_shapes * np.float32(s)).astype(np.float32),
+                                   retained=self.eigenvalues * s <= (2 * np.pi * self.frequency_limit_hz) ** 2,
+                                   youngs_modulus=youngs_modulus, temperature_c=temperature_c,
+                                   attrs=dict(self.attrs))
+
+    def region_of(self, surface_index) -> str:
+        return REGION_NAMES.get(int(self.surface_regions[surface_index]), "unclassified")

@@ -1,0 +1,161 @@
+"""Reduced basis of the free cage (PHYSICS §6): normal modes + pocket attachment modes
++ centrifugal static mode, M-orthonormalised (a residual-flexibility / modified
+Craig–Bampton basis, as an Adams MNF or a Simpack FBI holds).
+
+    V = [Φ_flex | K⁺ P W | K⁺ P f_cf1]      (K⁺ P: inertia-relieved static response)
+    (Vᵀ K V) y = ω² (Vᵀ M V) y  ->  Ψ = V Y,  Ψᵀ M Ψ = I,  Ψᵀ K Ψ = Λ
+"""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from cagebench.fe.solvers import free_modes
+from cagebench.fe.stress import stress_recovery_operator
+
+from .body import FlexBody
+
+N_MODES = 26                 # flexible normal modes (seed 002: 32 modes − 6 rigid)
+FREQUENCY_LIMIT_HZ = 10000.0  # coordinates above are quasi-static (mode acceleration)
+DAMPING_RATIO = 0.02
+DEPENDENCY_TOL = 1e-10       # relative Gram eigenvalue below which a direction is dropped
+
+
+def flexible_modes(model, n_modes: int = N_MODES, backend: str = "auto"):
+    """(freqs_hz, Φ) of the lowest ``n_modes`` flexible free–free modes (6 rigid dropped)."""
+    freqs, Phi, n_rigid = free_modes(model.K, model.M, n_modes=n_modes + 6,
+                                     rigid_basis=model.rigid, backend=backend)
+    if n_rigid != 6:
+        raise RuntimeError(f"free-free modes: found {n_rigid} rigid modes, expected 6 "
+                           f"(frequencies {np.round(freqs[:8], 2)} Hz): is the mesh one connected body?")
+    return freqs[6:], Phi[:, 6:]
+
+
+def static_modes(model) -> np.ndarray:
+    """Inertia-relieved static responses to the pocket patch loads (6Z) and to f_cf1 (1)."""
+    F = np.hstack([model.interfaces["W"].toarray(), model.centrifugal[:, None]])
+    return model.solver.solve(F)
+
+
+def ritz_orthonormalise(V, K, M, tol: float = DEPENDENCY_TOL):
+    """Ψ, Λ of the reduced eigenproblem on span(V); dependent directions are dropped."""
+    MV, KV = M @ V, K @ V
+    scale = 1.0 / np.sqrt(np.einsum("ik,ik->k", V, MV))
+    Mr = (V.T @ MV) * np.outer(scale, scale)
+    Kr = (V.T @ KV) * np.outer(scale, scale)
+    s, U = np.linalg.eigh(0.5 * (Mr + Mr.T))
+    keep = s > tol * s.max()
+    T = U[:, keep] / np.sqrt(s[keep])
+    lam, Y = np.linalg.eigh(T.T @ (0.5 * (Kr + Kr.T)) @ T)
+    if lam[0] <= 0:
+        raise RuntimeError(f"reduced eigenproblem: non-positive eigenvalue {lam[0]:.3e}: "
+                           "the basis is not free of rigid-body motion")
+    coeff = scale[:, None] * (T @ Y)
+    return V @ coeff, lam, int((~keep).sum())
+
+
+def rotating_matrices(Psi, scalar_mass):
+    """Spin softening S = Ψᵀ M_⊥ Ψ and gyroscopic G = Ψᵀ M_G Ψ for rotation about X
+    (M_⊥ = Ms ⊗ diag(0,1,1), M_G = Ms ⊗ [e_x×]; rotating-frame acceleration
+    ü + 2ω e_x×u̇ − ω² u_⊥, e.g. Géradin & Rixen, Mechanical Vibrations, §rotating bodies)."""
+    Py, Pz = Psi[1::3], Psi[2::3]
+    MPy, MPz = scalar_mass @ Py, scalar_mass @ Pz
+    S = Py.T @ MPy + Pz.T @ MPz
+    G = Pz.T @ MPy - Py.T @ MPz
+    return 0.5 * (S + S.T), 0.5 * (G - G.T)
+
+
+def stress_shapes(model, Psi, E=None, block: int = 16) -> np.ndarray:
+    """(n_s, 6, n) float32 stress of every basis vector at the surface nodes (Pa per unit q)."""
+    Sop = stress_recovery_operator(model.basis, model.E if E is None else E, model.nu,
+                                   nodes=model.surface)
+    out = np.empty((len(model.surface), 6, Psi.shape[1]), dtype=np.float32)
+    for s in range(0, Psi.shape[1], block):
+        out[:, :, s:s + block] = (Sop @ Psi[:, s:s + block]).reshape(len(model.surface), 6, -1)
+    return out
+
+
+def pocket_maps(model, Psi):
+    """Φ_p = Wᵀ Ψ (Z, 6, n) and pocket-centre displacement (Z, 3, n) [axial, radial, circ]."""
+    Z = len(model.interfaces["names"])
+    P = np.asarray(model.interfaces["W"].T @ Psi).reshape(Z, 6, -1)
+    centre = 0.5 * np.stack([P[:, 2] - P[:, 3], P[:, 4] - P[:, 5], P[:, 0] - P[:, 1]], axis=1)
+    return P, centre
+
+
+def reduce(model, n_modes: int = N_MODES, frequency_limit_hz: float = FREQUENCY_LIMIT_HZ,
+           damping_ratio: float = DAMPING_RATIO, surface_regions=None, temperature_c=None,
+           youngs_modulus_ref=None, progress=None, backend: str = "auto") -> FlexBody:
+    """The reduced flexible body of a FullModel (see module doc)."""
+    from cagebench.config import ConfigError
+
+    if n_modes < 1:
+        raise ConfigError("modes", n_modes, "a whole number >= 1 (flexible modes)")
+    if not frequency_limit_hz > 0:
+        raise ConfigError("frequency_limit_hz", frequency_limit_hz, "> 0")
+    if not 0 <= damping_ratio < 1:
+        raise ConfigError("damping_ratio", damping_ratio, "in [0, 1)")
+    timings = {}
+    step = _stepper(progress, timings)
+    with step("free-free modes"):
+        f_normal, Phi = flexible_modes(model, n_modes, backend)
+    with step("attachment and centrifugal modes"):
+        X = static_modes(model)
+    with step("M-orthonormalise"):
+        Psi, lam, n_dropped = ritz_orthonormalise(np.hstack([Phi, X]), model.K, model.M)
+        del Phi, X
+        S, G = rotating_matrices(Psi, model.scalar_mass)
+        c = Psi.T @ model.centrifugal
+        P, Pc = pocket_maps(model, Psi)
+    with step("stress shapes"):
+        shapes = stress_shapes(model, Psi)
+    n = len(lam)
+    rigid_mass = model.rigid.T @ (model.M @ model.rigid)
+    inter = model.interfaces
+    mesh = model.basis.mesh
+    body = FlexBody(
+        nodes=mesh.doflocs.T.copy(), elements=mesh.dofs.element_dofs.T.astype(np.int64),
+        surface_nodes=model.surface,
+        surface_regions=(np.zeros(len(model.surface), np.int8) if surface_regions is None
+                         else np.asarray(surface_regions, np.int8)),
+        eigenvalues=lam, normal_mode_frequencies_hz=f_normal,
+        mode_shapes=Psi.reshape(-1, 3, n).astype(np.float32), stress_shapes=shapes,
+        pocket_map=P, pocket_centre_map=Pc, pocket_centres=inter["centres"],
+        pocket_radii=inter["radii"], pocket_frames=inter["frames"], patch_area=inter["patch_area"],
+        patch_half_angle_deg=inter["patch_half_angle_deg"], spin_softening=S, gyroscopic=G,
+        centrifugal_load=c, damping_ratio=np.full(n, damping_ratio),
+        retained=lam <= (2 * np.pi * frequency_limit_hz) ** 2,
+        frequency_limit_hz=float(frequency_limit_hz), rigid_mass_matrix=rigid_mass,
+        youngs_modulus=model.E, poisson_ratio=model.nu, density=model.rho,
+        temperature_c=temperature_c,
+        youngs_modulus_ref=model.E if youngs_modulus_ref is None else youngs_modulus_ref,
+        mesh_hash=model.mesh_hash,
+        attrs={"n_dof": model.n_dof, "n_dropped_dependent": n_dropped, "timings_s": timings,
+               "n_normal_modes": n_modes})
+    return body
+
+
+class _stepper:
+    """Context manager factory that times named steps and advances a tqdm bar."""
+
+    def __init__(self, progress, timings):
+        self.progress, self.timings = progress, timings
+
+    def __call__(self, name):
+        return _Step(self, name)
+
+
+class _Step:
+    def __init__(self, parent, name):
+        self.parent, self.name = parent, name
+
+    def __enter__(self):
+        if self.parent.progress is not None:
+            self.parent.progress.set_description(self.name)
+        self.t0 = time.perf_counter()
+
+    def __exit__(self, *exc):
+        self.parent.timings[self.name] = round(time.perf_counter() - self.t0, 3)
+        if self.parent.progress is not None and exc[0] is None:
+            self.parent.progress.update(1)

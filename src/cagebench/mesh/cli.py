@@ -1,0 +1,82 @@
+"""`cagebench mesh | check | render-mesh`: command functions for the lead's cli.py.
+
+    add_commands(subparsers, common)   # common(parser) adds CONFIG and --set
+Each command is `func(case, args) -> int` and receives the validated Case.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+
+def add_commands(subparsers, common):
+    p = subparsers.add_parser("mesh", help="build and mesh the crown cage (cage.msh, cage.vtu, mesh.json)",
+                              description="Build the parameterised crown cage in Gmsh and mesh it "
+                                          "with curved tetrahedra (mm).")
+    common(p)
+    p.add_argument("--out", metavar="DIR", default=None,
+                   help="output directory (default: the mesh cache meshes/<content hash>/)")
+    p.add_argument("--size", metavar="MM", type=float, default=None,
+                   help="global element size in mm (default: mesh.size_mm)")
+    p.add_argument("--order", type=int, choices=(1, 2), default=None,
+                   help="element order (default: mesh.order, 2 = curved tetra10)")
+    p.add_argument("--force", action="store_true", help="re-mesh even if DIR holds the same mesh")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_mesh)
+
+    p = subparsers.add_parser("check", help="check the config and the cage geometry (no meshing)",
+                              description="Validate the config and the geometric feasibility of "
+                                          "the crown cage; print mass, snap opening, thinnest wall.")
+    common(p)
+    p.set_defaults(func=cmd_check)
+
+    p = subparsers.add_parser("render-mesh", help="PNG picture of the cage mesh",
+                              description="Off-screen isometric picture of the meshed cage "
+                                          "(meshes via the cache if needed).")
+    common(p)
+    p.add_argument("--out", metavar="PNG", required=True, help="picture to write")
+    p.add_argument("--mesh", metavar="DIR", default=None,
+                   help="existing mesh directory (default: mesh the case via the cache)")
+    p.add_argument("--colour-by", choices=("pocket", "region"), default="pocket",
+                   help="colour the pockets by physical group or all cells by region")
+    p.set_defaults(func=cmd_render_mesh)
+
+
+def cmd_mesh(case, args) -> int:
+    from . import mesh_case
+
+    r = mesh_case(case, args.out, size_mm=args.size, order=args.order,
+                  progress=not getattr(args, "quiet", False), force=getattr(args, "force", False))
+    i = r.info
+    print(f"{'reused' if r.reused else 'meshed'} {r.directory}: {i['n_nodes']} nodes, "
+          f"{i['n_elements']} elements (order {i['element_order']}), volume {i['volume_mm3']:.1f} mm3, "
+          f"mass {i['mass_g']:.2f} g, min quality {i['quality_min']:.3f} (minSICN), "
+          f"{i['elapsed_s']:.1f} s")
+    return 0
+
+
+def cmd_check(case, args) -> int:
+    from .feasibility import check_crown
+    from .crown import cad_volume_mm3
+
+    g = check_crown(case)
+    volume = cad_volume_mm3(g)   # OpenCASCADE solid, no mesh
+    mass = volume * 1e-9 * case.materials.cage.density * 1e3
+    wall, t = g.thinnest_wall()
+    print(f"OK {case.name}: crown cage, {g.n_pockets} pockets, mass ~{mass:.2f} g "
+          f"(volume {volume:.0f} mm3), snap opening {g.snap_opening:.3f} mm for a "
+          f"{g.ball_diameter:.3f} mm ball ({100 * g.snap_interference:.1f} % interference), "
+          f"thinnest wall {t:.2f} mm ({wall})")
+    return 0
+
+
+def cmd_render_mesh(case, args) -> int:
+    from cagebench.render import render_mesh
+
+    if args.mesh:
+        directory = Path(args.mesh)
+    else:
+        from . import mesh_case
+        directory = mesh_case(case, progress=True).directory
+    png = render_mesh(directory / "cage.vtu", args.out, colour_by=args.colour_by, title=case.name)
+    print(f"wrote {png}")
+    return 0

@@ -1,0 +1,245 @@
+"""Crown-cage solid in Gmsh OpenCASCADE (mm) and its curved tetrahedral mesh.
+
+    cage = annulus(bore..OD, x_back..L_c) ∩ (slab x <= x_beam  ∪  claw spheres R_o)
+           − pocket spheres R_p − relief cylinders R_m
+
+Equivalent to the definition in docs/geometry.md (claw shell = sphere R_o minus the
+pocket sphere R_p, clipped to the annulus and to x_beam <= x <= L_c, fused to the ring).
+"""
+from __future__ import annotations
+
+import math
+from contextlib import contextmanager
+
+import numpy as np
+
+from .feasibility import CrownGeometry
+
+BUILDER_VERSION = "crown-1"
+MIN_SCALED_JACOBIAN = 0.1   # curved tets below this are untangled (generate)
+
+
+@contextmanager
+def gmsh_session(name: str = "cage", verbose: bool = False, threads: int = 1):
+    """gmsh.initialize()/finalize() around one model; quiet unless verbose."""
+    import gmsh
+
+    owns = not gmsh.isInitialized()
+    if owns:
+        gmsh.initialize(readConfigFiles=False, interruptible=False)
+    gmsh.option.setNumber("General.Terminal", 1 if verbose else 0)
+    gmsh.option.setNumber("General.Verbosity", 5 if verbose else 2)
+    gmsh.option.setNumber("General.NumThreads", threads)
+    gmsh.model.add(name)
+    try:
+        yield gmsh
+    finally:
+        gmsh.model.remove()
+        if owns:
+            gmsh.finalize()
+
+
+def _place(occ, dimtags, theta: float):
+    """Rotate entities about the bearing axis X by theta."""
+    if theta:
+        occ.rotate(dimtags, 0, 0, 0, 1, 0, 0, theta)
+
+
+def _pocket_sphere(occ, g: CrownGeometry, radius: float, theta: float) -> int:
+    """Sphere about the pocket centre at angle theta, poles radial, seam towards +x (cut away)."""
+    tag = occ.addSphere(0, 0, 0, radius)
+    occ.rotate([(3, tag)], 0, 0, 0, 1, 0, 0, -0.5 * math.pi)      # pole axis z -> y (radial)
+    occ.translate([(3, tag)], 0, g.pitch_radius, 0)
+    _place(occ, [(3, tag)], theta)
+    return tag
+
+
+def _relief_cylinder(occ, g: CrownGeometry, theta: float) -> int:
+    """Cylinder of radius R_m, radial axis in the plane x = x_c, seam on the far (−x) side."""
+    s0, s1 = g.bore_radius - 1.0, g.outer_radius + 1.0
+    tag = occ.addCylinder(0, 0, s0, 0, 0, s1 - s0, g.modification_radius)
+    occ.rotate([(3, tag)], 0, 0, 0, 0, 0, 1, math.pi)                 # seam +x -> −x
+    occ.rotate([(3, tag)], 0, 0, 0, 1, 0, 0, -0.5 * math.pi)          # axis z -> y (radial)
+    occ.translate([(3, tag)], g.relief_axis_x, 0, 0)
+    _place(occ, [(3, tag)], theta)
+    return tag
+
+
+def _annulus(occ, x0: float, x1: float, r_in: float, r_out: float) -> list:
+    outer = occ.addCylinder(x0, 0, 0, x1 - x0, 0, 0, r_out)
+    inner = occ.addCylinder(x0 - 1, 0, 0, x1 - x0 + 2, 0, 0, r_in)
+    out, _ = occ.cut([(3, outer)], [(3, inner)])
+    return out
+
+
+def build_crown(gmsh, g: CrownGeometry) -> int:
+    """Build the cage solid in the current gmsh model; returns its volume tag."""
+    occ = gmsh.model.occ
+    Z = g.n_pockets
+    ring = _annulus(occ, g.x_back, g.claw_length, g.bore_radius, g.outer_radius)
+    # what may stay of the annulus: the slab below the beam front, and the claw spheres
+    big = g.outer_radius + 2.0
+    slab = occ.addCylinder(g.x_back - 1, 0, 0, g.x_beam - g.x_back + 1, 0, 0, big)
+    claws = [(3, _pocket_sphere(occ, g, g.claw_outer_radius, g.pocket_angle(j))) for j in range(1, Z + 1)]
+    keep, _ = occ.fuse([(3, slab)], claws)
+    body, _ = occ.intersect(ring, keep)
+    tools = [(3, _pocket_sphere(occ, g, g.pocket_radius, g.pocket_angle(j))) for j in range(1, Z + 1)]
+    if g.has_relief:
+        tools += [(3, _relief_cylinder(occ, g, g.pocket_angle(j) + math.pi / Z)) for j in range(1, Z + 1)]
+    body, _ = occ.cut(body, tools)
+    if len(body) != 1:
+        occ.synchronize()
+        body, _ = occ.fuse(body[:1], body[1:])
+    occ.synchronize()
+    if len(body) != 1:
+        raise RuntimeError(f"crown cage boolean gave {len(body)} volumes, expected 1")
+    return body[0][1]
+
+
+def cad_volume_mm3(g: CrownGeometry) -> float:
+    """Exact volume of the cage solid (OpenCASCADE), without meshing it."""
+    with gmsh_session("cage_volume") as gmsh:
+        return gmsh.model.occ.getMass(3, build_crown(gmsh, g))
+
+
+def _surface_points(gmsh, tag: int, n: int = 3) -> np.ndarray:
+    """Points on the underlying surface of face `tag` (a grid over its parametric bounds)."""
+    lo, hi = gmsh.model.getParametrizationBounds(2, tag)
+    u = np.linspace(0.2, 0.8, n)
+    uu, vv = np.meshgrid(lo[0] + u * (hi[0] - lo[0]), lo[1] + u * (hi[1] - lo[1]))
+    par = np.column_stack([uu.ravel(), vv.ravel()]).ravel()
+    return np.asarray(gmsh.model.getValue(2, tag, par)).reshape(-1, 3)
+
+
+def classify_surfaces(gmsh, g: CrownGeometry, volume: int) -> dict[str, list[int]]:
+    """Boundary faces of the cage by name, identified from their geometry."""
+    groups: dict[str, list[int]] = {f"pocket_{j:02d}": [] for j in range(1, g.n_pockets + 1)}
+    for name in ("claw_tips", "back_face", "outer_cylinder", "bore", "beam_front", "claw_outer",
+                 "relief"):
+        groups[name] = []
+    centres = g.pocket_centres()
+    tol = 1e-4 * max(1.0, g.outer_radius)
+    for _, tag in gmsh.model.getBoundary([(3, volume)], oriented=False, combined=True):
+        kind = gmsh.model.getType(2, tag)
+        pts = _surface_points(gmsh, tag)
+        if kind == "Plane":
+            x = gmsh.model.occ.getCenterOfMass(2, tag)[0]
+            for name, x0 in (("back_face", g.x_back), ("claw_tips", g.claw_length),
+                             ("beam_front", g.x_beam)):
+                if abs(x - x0) < tol and np.all(abs(pts[:, 0] - x0) < tol):
+                    groups[name].append(tag)
+                    break
+            else:
+                raise RuntimeError(f"unclassified plane face {tag} at x = {x}")
+            continue
+        r_axis = np.hypot(pts[:, 1], pts[:, 2])
+        if np.all(abs(r_axis - g.outer_radius) < tol):
+            groups["outer_cylinder"].append(tag)
+            continue
+        if np.all(abs(r_axis - g.bore_radius) < tol):
+            groups["bore"].append(tag)
+            continue
+        d = np.linalg.norm(pts[:, None, :] - centres[None, :, :], axis=2)   # points × pockets
+        j = int(np.argmin(d.mean(axis=0)))
+        if np.all(abs(d[:, j] - g.pocket_radius) < tol):
+            groups[f"pocket_{j + 1:02d}"].append(tag)
+        elif np.all(abs(d[:, j] - g.claw_outer_radius) < tol):
+            groups["claw_outer"].append(tag)
+        elif g.has_relief and kind == "Cylinder":
+            groups["relief"].append(tag)
+        else:
+            raise RuntimeError(f"unclassified {kind} face {tag}")
+    return groups
+
+
+def claw_root_curves(gmsh, groups: dict[str, list[int]]) -> list[int]:
+    """Edges shared by a claw outer face and the beam front face (the re-entrant claw roots)."""
+    def edges(faces):
+        return {abs(t) for _, t in gmsh.model.getBoundary([(2, f) for f in faces],
+                                                           combined=False, oriented=False)}
+    return sorted(edges(groups["claw_outer"]) & edges(groups["beam_front"]))
+
+
+def set_size_fields(gmsh, g: CrownGeometry, size: float, refine: float, root_curves: list[int]):
+    """Global size `size`, `refine` at the pocket bottoms (Ball fields) and claw roots
+    (Distance to the root edges + Threshold); the minimum of all is the background field."""
+    fld = gmsh.model.mesh.field
+    fields = []
+    ramp = max(2.0 * size, 1.5)            # mm over which the size grows back to `size`
+    if root_curves and refine < size:
+        dist = fld.add("Distance")
+        fld.setNumbers(dist, "CurvesList", root_curves)
+        fld.setNumber(dist, "Sampling", 60)
+        thr = fld.add("Threshold")
+        fld.setNumber(thr, "InField", dist)
+        fld.setNumber(thr, "SizeMin", refine)
+        fld.setNumber(thr, "SizeMax", size)
+        fld.setNumber(thr, "DistMin", 0.5 * g.claw_thickness)
+        fld.setNumber(thr, "DistMax", 0.5 * g.claw_thickness + ramp)
+        fields.append(thr)
+    if refine < size:
+        for j in range(1, g.n_pockets + 1):
+            t = g.pocket_angle(j)
+            xb = -g.pocket_radius - 0.5 * g.bottom_thickness    # mid-wall under the pocket
+            ball = fld.add("Ball")
+            fld.setNumber(ball, "XCenter", xb)
+            fld.setNumber(ball, "YCenter", g.pitch_radius * math.cos(t))
+            fld.setNumber(ball, "ZCenter", g.pitch_radius * math.sin(t))
+            fld.setNumber(ball, "Radius", 0.5 * g.bottom_thickness + 0.35 * g.pocket_radius)
+            fld.setNumber(ball, "Thickness", ramp)
+            fld.setNumber(ball, "VIn", refine)
+            fld.setNumber(ball, "VOut", size)
+            fields.append(ball)
+    if fields:
+        m = fld.add("Min")
+        fld.setNumbers(m, "FieldsList", fields)
+        fld.setAsBackgroundMesh(m)
+    opt = gmsh.option.setNumber
+    opt("Mesh.MeshSizeMax", size)
+    opt("Mesh.MeshSizeMin", min(refine, size))
+    opt("Mesh.MeshSizeFromPoints", 0)
+    opt("Mesh.MeshSizeFromCurvature", 0)
+    opt("Mesh.MeshSizeExtendFromBoundary", 0)
+
+
+def generate(gmsh, order: int, optimize: bool):
+    """3-D mesh; order 2 with mid-edge nodes on the CAD geometry.
+
+    optimize: Netgen optimisation of the linear mesh. Curved elements are untangled
+    (HighOrderOptimize, elastic + optimisation) only when a scaled Jacobian falls below
+    MIN_SCALED_JACOBIAN: it costs about as much as the whole mesh otherwise.
+    """
+    opt = gmsh.option.setNumber
+    opt("Mesh.Algorithm", 6)          # Frontal-Delaunay surfaces
+    opt("Mesh.Algorithm3D", 1)        # Delaunay volume
+    opt("Mesh.Optimize", 1)
+    opt("Mesh.OptimizeNetgen", 1 if optimize else 0)
+    opt("Mesh.ElementOrder", order)
+    opt("Mesh.SecondOrderLinear", 0)
+    opt("Mesh.HighOrderOptimize", 0)
+    gmsh.model.mesh.generate(3)
+    if order > 1 and element_quality(gmsh, "minSJ")[0] < MIN_SCALED_JACOBIAN:
+        opt("Mesh.HighOrderOptimize", 2)
+        opt("Mesh.HighOrderThresholdMin", MIN_SCALED_JACOBIAN)
+        gmsh.model.mesh.optimize("HighOrderElastic")
+        gmsh.model.mesh.optimize("HighOrder")
+
+
+def element_quality(gmsh, measure: str = "minSICN") -> tuple[float, float]:
+    """(min, mean) of a gmsh quality measure over the tetrahedra."""
+    q = []
+    for etype in gmsh.model.mesh.getElementTypes(3):
+        tags, _ = gmsh.model.mesh.getElementsByType(etype)
+        q.append(gmsh.model.mesh.getElementQualities(tags, measure))
+    q = np.concatenate(q)
+    return float(q.min()), float(q.mean())
+
+
+def min_jacobian(gmsh) -> float:
+    """Smallest Jacobian determinant over the Gauss points of all tetrahedra."""
+    worst = math.inf
+    for etype in gmsh.model.mesh.getElementTypes(3):
+        local, _ = gmsh.model.mesh.getIntegrationPoints(etype, "Gauss4")
+        _, det, _ = gmsh.model.mesh.getJacobians(etype, local)
+        worst = min(worst, float(np.min(det)))
+    return worst

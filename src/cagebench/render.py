@@ -1,0 +1,90 @@
+"""Off-screen pictures of meshes and results (pyvista, no X server needed).
+
+    render_mesh("meshes/<hash>/cage.vtu", "cage.png")
+"""
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+BACKGROUND = "white"
+BODY_COLOUR = "#b9c2cc"
+
+
+def _quiet_vtk():
+    """Silence VTK's console output (e.g. 'bad X server connection' on headless machines)."""
+    import vtk
+
+    vtk.vtkObject.GlobalWarningDisplayOff()
+    os.environ.setdefault("PYVISTA_OFF_SCREEN", "true")
+
+
+def _read_surface(mesh_path: Path):
+    import pyvista as pv
+
+    mesh_path = Path(mesh_path)
+    if mesh_path.is_dir():
+        mesh_path = mesh_path / "cage.vtu"
+    if mesh_path.suffix == ".msh":
+        vtu = mesh_path.with_suffix(".vtu")
+        if not vtu.is_file():
+            raise FileNotFoundError(f"{vtu} (render_mesh reads the cage.vtu written next to cage.msh)")
+        mesh_path = vtu
+    grid = pv.read(str(mesh_path))
+    # linear surface for display; the quadratic cells would be tessellated anyway
+    return grid.extract_surface(nonlinear_subdivision=1, algorithm="dataset_surface")
+
+
+def render_mesh(mesh_path, png_path, *, window_size=(1400, 1050), show_edges=True,
+                colour_by="pocket", title: str | None = None) -> Path:
+    """PNG of a cage mesh: isometric view from the claw side (+x), edges shown.
+
+    colour_by: "pocket" (each spherical pocket its own colour, rest grey) or "region"
+    (cell data of classify_region). Returns the PNG path.
+    """
+    _quiet_vtk()
+    import pyvista as pv
+
+    surf = _read_surface(mesh_path)
+    p = pv.Plotter(off_screen=True, window_size=list(window_size))
+    p.set_background(BACKGROUND)
+    edge = dict(show_edges=show_edges, edge_color="#2b3138", line_width=0.5, edge_opacity=0.35,
+                specular=0.3, ambient=0.15)
+    if colour_by == "region" and "region" in surf.cell_data:
+        from cagebench.mesh.feasibility import REGION_NAMES
+
+        colours = ["#4c78a8", "#f58518", "#54a24b", "#bab0ac", "#b279a2"]
+        p.add_mesh(surf, scalars="region", cmap=colours, clim=[0.5, 5.5], show_scalar_bar=False,
+                   **edge)
+        p.add_legend([[REGION_NAMES[k], colours[k - 1]] for k in sorted(REGION_NAMES)],
+                     bcolor="white", size=(0.2, 0.2), loc="upper right")
+    else:
+        pocket = np.asarray(surf.point_data.get("pocket", np.zeros(surf.n_points)))
+        cell_pocket = _cell_max(surf, pocket)
+        body = surf.extract_cells(np.flatnonzero(cell_pocket == 0))
+        p.add_mesh(body, color=BODY_COLOUR, smooth_shading=False, **edge)
+        if (cell_pocket > 0).any():
+            pockets = surf.extract_cells(np.flatnonzero(cell_pocket > 0))
+            pockets.cell_data["pocket"] = cell_pocket[cell_pocket > 0]
+            p.add_mesh(pockets, scalars="pocket", cmap="turbo", show_scalar_bar=False, **edge)
+    # isometric from the claw side: the bearing axis X points towards the viewer
+    p.camera_position = [(1.0, 0.55, 0.75), (0, 0, 0), (0, 1, 0)]
+    p.reset_camera()
+    p.camera.zoom(1.35)
+    p.add_axes(line_width=2, labels_off=False)
+    if title:
+        p.add_text(title, font_size=11, color="black")
+    png_path = Path(png_path)
+    png_path.parent.mkdir(parents=True, exist_ok=True)
+    p.screenshot(str(png_path))
+    p.close()
+    return png_path
+
+
+def _cell_max(surf, point_values: np.ndarray) -> np.ndarray:
+    """Per-cell value = the value all its points share (else 0)."""
+    faces = surf.regular_faces if hasattr(surf, "regular_faces") else surf.faces.reshape(-1, 4)[:, 1:]
+    v = point_values[faces]
+    return np.where((v == v[:, :1]).all(axis=1), v[:, 0], 0).astype(int)

@@ -1,0 +1,291 @@
+"""Crown-cage builder and mesher (cagebench.mesh), on coarse meshes.
+
+Outside references: the cage volume by 1-D quadrature of closed-form cross-section
+areas (circle-circle lens areas, strip-disc areas) and by a quasi-Monte-Carlo
+point-in-solid estimate, both written here from the definitions of docs/geometry.md;
+the pocket sphere radius R_p = (D + c_p)/2; Gmsh's own Jacobians of the read-back file.
+"""
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy import integrate
+from scipy.stats import qmc
+
+from cagebench.config import ConfigError, load_case
+from cagebench.mesh import mesh_case, mesh_hash
+from cagebench.mesh.crown import cad_volume_mm3
+from cagebench.mesh.feasibility import check_crown, crown_geometry
+
+ROOT = Path(__file__).resolve().parents[1]
+IMPROVED = ROOT / "geometry" / "6208-crown-improved.toml"
+BASELINE = ROOT / "geometry" / "6208-crown-baseline.toml"
+COARSE = ["mesh.size_mm=2.5", "mesh.refine_size_mm=1.5", "mesh.optimize=false"]
+
+
+# ---------- independent volume references (mm) ----------
+
+def lens(r1, r2, d):
+    """Area of the intersection of two circles (radii r1, r2, centre distance d)."""
+    if r1 <= 0 or r2 <= 0 or d >= r1 + r2:
+        return 0.0
+    if d <= abs(r1 - r2):
+        return math.pi * min(r1, r2) ** 2
+    a1 = r1 * r1 * math.acos((d * d + r1 * r1 - r2 * r2) / (2 * d * r1))
+    a2 = r2 * r2 * math.acos((d * d + r2 * r2 - r1 * r1) / (2 * d * r2))
+    return a1 + a2 - 0.5 * math.sqrt((-d + r1 + r2) * (d + r1 - r2) * (d - r1 + r2) * (d + r1 + r2))
+
+
+def disc_in_annulus(rho, rp, rb, ro):
+    """Area of a disc of radius rho centred at distance rp from the axis, inside rb..ro."""
+    return lens(rho, ro, rp) - lens(rho, rb, rp)
+
+
+def half_strip_in_annulus(a, rb, ro):
+    """Area of {|w| <= a, s > 0} inside the annulus rb..ro (∫ sqrt(R² − w²) dw)."""
+    f = lambda R: a * math.sqrt(R * R - a * a) + R * R * math.asin(a / R)   # noqa: E731
+    return f(ro) - f(rb)
+
+
+def quadrature_volume(case):
+    """∫ A(x) dx of the cross-section areas, from the raw [bearing]/[cage] tables (mm)."""
+    b, c = case.raw["bearing"], case.raw["cage"]
+    D, Z, rp = b["ball_diameter_mm"], b["n_balls"], b["pitch_diameter_mm"] / 2
+    Rp = (D + c["pocket_clearance_mm"]) / 2
+    Ro = Rp + c.get("claw_thickness_mm", 1.5)
+    rb, ro = c["bore_mm"] / 2, c["outer_diameter_mm"] / 2
+    xb, xf, Lc = -(Rp + c["bottom_thickness_mm"]), c.get("beam_front_offset_mm", 0.0), c["claw_length_mm"]
+    Rm, hr = c.get("modification_radius_mm", 0.0), c.get("relief_depth_mm", 1.0)
+    xc = xb - Rm + hr
+    sec = lambda R, x: math.sqrt(max(R * R - x * x, 0.0))   # noqa: E731
+
+    def area(x):
+        if x <= xf:
+            a = math.pi * (ro ** 2 - rb ** 2) - Z * disc_in_annulus(sec(Rp, x), rp, rb, ro)
+            if Rm > 0 and x < xb + hr:
+                a -= Z * half_strip_in_annulus(sec(Rm, x - xc), rb, ro)
+            return a
+        return Z * (disc_in_annulus(sec(Ro, x), rp, rb, ro) - disc_in_annulus(sec(Rp, x), rp, rb, ro))
+
+    kinks = {xb + hr, -Rp, xf} | {s * sec(R, h) for R in (Rp, Ro) for h in (ro - rp, rp - rb)
+                                   for s in (-1, 1)}
+    pts = sorted(k for k in kinks if xb < k < Lc)
+    return integrate.quad(area, xb, Lc, points=pts, limit=400, epsabs=1e-6)[0]
+
+
+def qmc_volume(case, m=17):
+    """Quasi-Monte-Carlo point-in-solid estimate, uniform in the annulus slab (mm³)."""
+    b, c = case.raw["bearing"], case.raw["cage"]
+    D, Z, rp = b["ball_diameter_mm"], b["n_balls"], b["pitch_diameter_mm"] / 2
+    Rp = (D + c["pocket_clearance_mm"]) / 2
+    Ro = Rp + c.get("claw_thickness_mm", 1.5)
+    rb, ro = c["bore_mm"] / 2, c["outer_diameter_mm"] / 2
+    xb, xf, Lc = -(Rp + c["bottom_thickness_mm"]), c.get("beam_front_offset_mm", 0.0), c["claw_length_mm"]
+    Rm, hr = c.get("modification_radius_mm", 0.0), c.get("relief_depth_mm", 1.0)
+    u = qmc.Sobol(3, scramble=True, seed=7).random_base2(m)
+    r = np.sqrt(rb ** 2 + u[:, 0] * (ro ** 2 - rb ** 2))
+    t = 2 * np.pi * u[:, 1]
+    x = xb + u[:, 2] * (Lc - xb)
+    step = 2 * np.pi / Z
+    tp = np.rint(t / step) * step                             # nearest pocket
+    d = np.sqrt(x ** 2 + r ** 2 + rp ** 2 - 2 * r * rp * np.cos(t - tp))
+    inside = (d > Rp) & ((x <= xf) | (d <= Ro))
+    if Rm > 0:
+        tm = (np.floor(t / step) + 0.5) * step                # nearest mid angle
+        w = r * np.sin(t - tm)                                # offset from the radial axis
+        inside &= (x - (xb - Rm + hr)) ** 2 + w ** 2 > Rm ** 2
+    return inside.mean() * np.pi * (ro ** 2 - rb ** 2) * (Lc - xb)
+
+
+# ---------- fixtures ----------
+
+@pytest.fixture(scope="module")
+def improved_mesh(tmp_path_factory):
+    case = load_case(IMPROVED, COARSE + ["mesh.order=2"])
+    return case, mesh_case(case, tmp_path_factory.mktemp("improved"), progress=False)
+
+
+@pytest.fixture(scope="module")
+def msh_model(improved_mesh):
+    import gmsh
+
+    _, result = improved_mesh
+    gmsh.initialize(readConfigFiles=False)
+    gmsh.option.setNumber("General.Terminal", 0)
+    gmsh.open(str(result.msh_path))
+    groups = {gmsh.model.getPhysicalName(d, t): (d, t) for d, t in gmsh.model.getPhysicalGroups()}
+    yield gmsh, groups
+    gmsh.finalize()
+
+
+# ---------- volume against independent references ----------
+
+def test_reference_volumes_agree_with_each_other():
+    case = load_case(IMPROVED)
+    assert qmc_volume(case) == pytest.approx(quadrature_volume(case), rel=3e-3)
+
+
+@pytest.mark.parametrize("preset", [IMPROVED, BASELINE])
+def test_cad_volume_matches_quadrature(preset):
+    case = load_case(preset)
+    assert cad_volume_mm3(check_crown(case)) == pytest.approx(quadrature_volume(case), rel=2e-3)
+
+
+def test_meshed_volume_matches_quadrature_and_qmc(improved_mesh):
+    case, result = improved_mesh
+    ref = quadrature_volume(case)
+    info = json.loads(result.json_path.read_text())
+    assert info["volume_mm3"] == pytest.approx(ref, rel=0.01)          # gmsh (OCC) volume
+    assert info["volume_mesh_mm3"] == pytest.approx(ref, rel=0.01)     # sum over curved tets
+    assert info["volume_mesh_mm3"] == pytest.approx(qmc_volume(case), rel=0.01)
+    assert info["mass_g"] == pytest.approx(ref * 1e-9 * 1410.0 * 1e3, rel=0.01)
+
+
+def test_simplified_variant_without_claws_above_beam_or_relief():
+    # claws reduced to a sliver (L_c just above the beam front): annulus slab − spheres
+    over = ["cage.modification_radius_mm=0.0", "cage.beam_front_offset_mm=1.5", "cage.claw_length_mm=1.6"]
+    case = load_case(IMPROVED, over)
+    g = crown_geometry(case)           # no feasibility: this variant cannot retain a ball
+    assert cad_volume_mm3(g) == pytest.approx(quadrature_volume(case), rel=2e-3)
+
+
+def _volumes(settings):
+    cases = [load_case(IMPROVED, over) for over in settings]
+    return ([cad_volume_mm3(check_crown(c)) for c in cases], [quadrature_volume(c) for c in cases])
+
+
+@pytest.mark.parametrize("key, low, high, sign", [
+    ("claw_length_mm", 1.8, 2.6, +1),
+    ("bottom_thickness_mm", 1.4, 2.4, +1),
+    ("modification_radius_mm", 4.0, 10.0, -1),
+])
+def test_parameter_moves_volume_in_expected_direction(key, low, high, sign):
+    v, q = _volumes([[f"cage.{key}={x}"] for x in (low, high)])
+    assert sign * (v[1] - v[0]) > 0
+    assert v[1] - v[0] == pytest.approx(q[1] - q[0], rel=0.05, abs=0.5)   # by the predicted amount
+
+
+def test_pocket_clearance_removes_material_when_the_envelope_is_held():
+    # a larger pocket with back face and claw outer sphere fixed (t_b, t_c shrink by Δc_p/2)
+    v, q = _volumes([["cage.pocket_clearance_mm=0.10", "cage.bottom_thickness_mm=2.40",
+                      "cage.claw_thickness_mm=1.50"],
+                     ["cage.pocket_clearance_mm=0.40", "cage.bottom_thickness_mm=2.25",
+                      "cage.claw_thickness_mm=1.35"]])
+    assert v[1] < v[0]
+    assert v[1] - v[0] == pytest.approx(q[1] - q[0], rel=0.05)
+
+
+def test_pocket_clearance_at_fixed_walls_follows_the_definitions():
+    # docs/geometry.md: x_back = -(R_p + t_b) and R_o = R_p + t_c move with R_p, so at fixed
+    # t_b and t_c the envelope grows with the clearance faster than the pocket removes material
+    v, q = _volumes([["cage.pocket_clearance_mm=0.10"], ["cage.pocket_clearance_mm=0.40"]])
+    assert v[1] - v[0] == pytest.approx(q[1] - q[0], rel=0.05)
+
+
+def test_zero_modification_radius_means_no_cut():
+    cut = cad_volume_mm3(check_crown(load_case(IMPROVED)))
+    none = cad_volume_mm3(check_crown(load_case(IMPROVED, ["cage.modification_radius_mm=0"])))
+    # Z circular-segment grooves of depth h_r and chord 2 sqrt(2 R_m h_r − h_r²) across the section
+    Rm, hr, Z = 7.0, 1.0, 11
+    segment = Rm ** 2 * math.acos((Rm - hr) / Rm) - (Rm - hr) * math.sqrt(2 * Rm * hr - hr ** 2)
+    assert none - cut == pytest.approx(Z * segment * (32.2 - 28.0), rel=0.02)
+
+
+# ---------- mesh content ----------
+
+def test_physical_groups_exist_and_hold_nodes(msh_model):
+    gmsh, groups = msh_model
+    for name in [f"pocket_{j:02d}" for j in range(1, 12)] + ["cage", "guide_surface", "back_face",
+                                                              "claw_tips", "outer_cylinder", "bore"]:
+        assert name in groups, name
+        assert len(gmsh.model.mesh.getNodesForPhysicalGroup(*groups[name])[0]) > 0, name
+    assert "pocket_12" not in groups
+    guide = gmsh.model.getEntitiesForPhysicalGroup(*groups["guide_surface"])
+    assert list(guide) == list(gmsh.model.getEntitiesForPhysicalGroup(*groups["outer_cylinder"]))
+
+
+def test_every_element_has_positive_jacobian(msh_model):
+    gmsh, _ = msh_model
+    assert list(gmsh.model.mesh.getElementTypes(3)) == [11]           # tetra10 only
+    local, _ = gmsh.model.mesh.getIntegrationPoints(11, "Gauss4")
+    _, det, _ = gmsh.model.mesh.getJacobians(11, local)
+    assert det.min() > 0
+
+
+def test_pocket_nodes_including_mid_edge_nodes_lie_on_the_sphere(msh_model, improved_mesh):
+    gmsh, groups = msh_model
+    Rp, rp, Z = (8.731 + 0.23) / 2, 30.0, 11
+    for j in (1, 4, 11):
+        dim, tag = groups[f"pocket_{j:02d}"]
+        ents = gmsh.model.getEntitiesForPhysicalGroup(dim, tag)
+        types = {t for e in ents for t in gmsh.model.mesh.getElements(2, e)[0]}
+        assert types == {9}                                            # 6-node triangles
+        _, xyz = gmsh.model.mesh.getNodesForPhysicalGroup(dim, tag)
+        t = 2 * math.pi * (j - 1) / Z
+        centre = np.array([0.0, rp * math.cos(t), rp * math.sin(t)])
+        dist = np.linalg.norm(xyz.reshape(-1, 3) - centre, axis=1)
+        assert np.abs(dist - Rp).max() < 1e-4 * Rp
+
+
+def test_vtu_has_quadratic_cells_and_region_labels(improved_mesh):
+    import meshio
+
+    _, result = improved_mesh
+    m = meshio.read(result.vtu_path)
+    assert [c.type for c in m.cells] == ["tetra10"]
+    assert set(np.unique(m.cell_data["region"][0])) == {1, 2, 3, 4, 5}
+    assert set(np.unique(m.point_data["pocket"])) == set(range(12))
+    info = json.loads(result.json_path.read_text())
+    assert info["n_nodes"] == len(m.points) and info["n_elements"] == len(m.cells[0].data)
+    assert info["units"] == "mm" and info["element_order"] == 2
+    assert 0 < info["quality_min"] <= info["quality_mean"] <= 1
+
+
+def test_inner_land_guidance_puts_guide_surface_on_the_bore(tmp_path):
+    case = load_case(IMPROVED, ["cage.guidance=\"inner-land\"", "mesh.size_mm=3.0",
+                                "mesh.refine_size_mm=3.0", "mesh.order=1", "mesh.optimize=false"])
+    r = mesh_case(case, tmp_path / "m", progress=False)
+    assert r.info["nodes_per_group"]["guide_surface"] == r.info["nodes_per_group"]["bore"]
+    assert r.info["nodes_per_group"]["guide_surface"] != r.info["nodes_per_group"]["outer_cylinder"]
+
+
+# ---------- cache and atomic writes ----------
+
+def test_cache_reuses_same_inputs_and_separates_changed_ones(tmp_path):
+    over = ["mesh.size_mm=3.0", "mesh.refine_size_mm=3.0", "mesh.order=1", "mesh.optimize=false"]
+    case = load_case(IMPROVED, over)
+    first = mesh_case(case, cache_dir=tmp_path, progress=False)
+    stamp = first.msh_path.stat().st_mtime_ns
+    again = mesh_case(load_case(IMPROVED, over), cache_dir=tmp_path, progress=False)
+    assert again.reused and not first.reused
+    assert again.directory == first.directory == tmp_path / first.content_hash
+    assert again.msh_path.stat().st_mtime_ns == stamp
+    changed = load_case(IMPROVED, over + ["cage.claw_length_mm=2.4"])
+    assert mesh_hash(changed) != first.content_hash
+    assert mesh_hash(case, size_mm=2.0) != first.content_hash
+    new = mesh_case(changed, cache_dir=tmp_path, progress=False)
+    assert not new.reused and new.directory != first.directory
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted([first.content_hash, new.content_hash])
+
+
+def test_failed_run_leaves_no_half_mesh(tmp_path, monkeypatch):
+    import cagebench.mesh as stage
+
+    def boom(*a, **k):
+        raise RuntimeError("killed while writing")
+
+    monkeypatch.setattr(stage, "_write_vtu", boom)
+    case = load_case(IMPROVED, ["mesh.size_mm=3.0", "mesh.refine_size_mm=3.0", "mesh.order=1",
+                                "mesh.optimize=false"])
+    with pytest.raises(RuntimeError):
+        mesh_case(case, cache_dir=tmp_path, progress=False)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_window_cage_and_infeasible_cage_are_rejected_before_meshing(tmp_path):
+    with pytest.raises(ConfigError) as err:
+        mesh_case(load_case(IMPROVED, ["cage.claw_length_mm=0.8"]), cache_dir=tmp_path, progress=False)
+    assert err.value.key == "cage.claw_length_mm"
+    assert list(tmp_path.iterdir()) == []
