@@ -48,6 +48,7 @@ def main(argv=None):
     ap.add_argument("--backend", default="pardiso", choices=["pardiso", "pardiso-indef", "superlu"])
     ap.add_argument("--modes", type=int, default=32)
     ap.add_argument("--rhs", type=int, default=70)
+    ap.add_argument("--method", default="block", choices=["block", "eigsh", "none"])
     args = ap.parse_args(argv)
     out = {"size_mm": args.size, "backend": args.backend}
     clock = time.perf_counter
@@ -91,9 +92,13 @@ def main(argv=None):
     fac.free()
     del fac
 
+    if args.method == "none":
+        print(json.dumps(out, indent=1))
+        return
     t = clock()
     _reset_peak()
-    freqs, Phi, n_rigid = solvers.free_modes(K, M, args.modes, sigma=sigma, backend=backend,
+    freqs, Phi, n_rigid = solvers.free_modes(K, M, args.modes + 6, sigma=sigma,
+                                             backend=backend, method=args.method,
                                              rigid_basis=assembly.rigid_body_modes(b))
     out["free_modes_s"] = clock() - t
     out["free_modes_peak_mib"] = _peak_mib() - base

@@ -135,3 +135,21 @@ def test_groove_centres_match_dynamics_bodies():
     for args in ((D6208, 0.52, 0.53, DM6208, 0.0, 20e-6, True),
                  (4e-3, 0.53, 0.55, 18e-3, math.radians(15), 0.0, False)):
         assert groove_centres(*args) == pytest.approx(bodies.groove_centres(*args))
+
+
+def test_pure_moment_on_dgbb():
+    # a DGBB under a pure moment about Y: balls at +psi and -psi carry the same load
+    # on opposite shoulders, and the per-ball moments add up to My
+    D, dm, Z, f = D6208, DM6208, 11, 0.52
+    r = quasi_static(D, dm, Z, f, f, 0.0, 10e-6, *STEEL, My=2.0)
+    j = np.arange(1, Z)
+    assert r.Q_i[j] == pytest.approx(r.Q_i[Z - j], rel=1e-6)
+    assert r.alpha_i[j] == pytest.approx(-r.alpha_i[Z - j], rel=1e-6, abs=1e-9)
+    r_ic, x_ic = groove_centres(D, f, f, dm, 0.0, 10e-6, True)[:2]
+    c0 = np.stack([np.full(Z, x_ic), r_ic * np.cos(r.psi), r_ic * np.sin(r.psi)], 1)
+    c = c0 + np.cross([0.0, r.displacement[3], r.displacement[4]], c0)
+    n = np.stack([np.sin(r.alpha_i), np.cos(r.alpha_i) * np.cos(r.psi),
+                  np.cos(r.alpha_i) * np.sin(r.psi)], 1)
+    M = np.cross(c, r.Q_i[:, None] * n).sum(axis=0)
+    assert M == pytest.approx([0.0, 2.0, 0.0], abs=1e-9)
+    assert r.displacement[3] > 0.0

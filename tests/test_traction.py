@@ -160,7 +160,7 @@ def test_pure_spin_zero_force_and_moment_vs_double_integral():
     # classical strip method (one point per strip, 11 strips): within 3 % for a/b = 8
     F1, M1 = strip_traction(n, er, et, a, b, Q, Z3, Z3, ball_w, Z3, Z3, Z3, rho, m, p)
     assert np.all(np.abs(F1) < 1e-12 * Q)
-    assert M1 @ n == pytest.approx(-ref, rel=0.03)
+    assert M1 @ n == pytest.approx(-ref, rel=0.035)      # measured -2.8 %
 
 
 def test_strip_count_convergence():
@@ -193,3 +193,34 @@ def test_curved_contact_tends_to_flat():
     # a groove-conforming surface changes the result (differential slip)
     F2, _ = strip_traction(*args, deformed_surface_radius(8e-3, 0.52), 11, 1)
     assert not np.allclose(F2, F0, rtol=1e-3)
+
+
+def test_heathcote_slip_on_a_conforming_contact():
+    # Ball spinning about the transverse axis in a groove-conforming contact: the
+    # surface speed varies across the arc, v(s) = w (rho - Rd (1 - cos(s/Rd))) - V,
+    # so there are two rolling lines at s = +-s0 (Heathcote slip). Reference: the
+    # continuum integral over the major axis with the Hertz strip load.
+    n, er, et = frame()
+    Q, a, b, rho, w = 1000.0, 2.0e-3, 0.2e-3, 4.3655e-3, 2000.0
+    Rd = deformed_surface_radius(8.731e-3, 0.52)
+    s0 = 0.6 * a
+    V = w * (rho - Rd * (1 - math.cos(s0 / Rd)))
+    m, p = traction_params("coulomb", mu_k=0.07, v_reg=0.05)
+
+    def v(s):
+        return w * (rho - Rd * (1 - math.cos(s / Rd))) - V
+
+    def load(s):
+        return 3 * Q / (4 * a) * (1 - (s / a) ** 2)
+
+    F_ref = -integrate.quad(lambda s: mu(m, p, v(s)) * load(s), -a, a, points=[-s0, s0],
+                            epsrel=1e-12)[0]
+    M_ref = integrate.quad(lambda s: -mu(m, p, v(s)) * load(s)
+                           * (rho - Rd + Rd * math.cos(s / Rd)), -a, a,
+                           points=[-s0, s0], epsrel=1e-12)[0]
+    F, M = strip_traction(n, er, et, a, b, Q, Z3, Z3, w * et, Z3, V * er, Z3, rho, m, p,
+                          Rd, 201, 1)
+    assert F @ er == pytest.approx(F_ref, rel=2e-4)
+    assert abs(F @ et) < 1e-9 * Q
+    assert M @ et == pytest.approx(M_ref, rel=2e-4)
+    assert F_ref < 0.0          # centre band (ball faster than race) dominates

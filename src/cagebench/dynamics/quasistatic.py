@@ -178,7 +178,7 @@ def quasi_static(D, dm, Z, f_i, f_o, free_contact_angle, radial_play, E_ball, nu
         c, alpha, _, Q, _, _ = rigid_state(u)
         return _ring_residual(brg, c - u[:3], Q, alpha, F_ext, M_ext)[free] / load
 
-    u0 = _initial_guess(brg, F_ext, E)
+    u0 = _initial_guess(brg, F_ext, E, M_ext)
     sol = _solve(root, rigid_residual, u0[free] / u_scale[free], tol)
     u = np.zeros(5)
     u[free] = sol.x * u_scale[free]
@@ -206,7 +206,7 @@ def quasi_static(D, dm, Z, f_i, f_o, free_contact_angle, radial_play, E_ball, nu
 
 
 def _solve(root, fun, x0, tol):
-    """Newton-type solve with a load-free restart from a few starting points."""
+    """Powell hybrid solve, restarted from scaled starting points if it stalls."""
     best = None
     for scale in (1.0, 2.0, 0.5, 4.0):
         sol = root(fun, x0 * scale, method="hybr", options=dict(xtol=1e-12))
@@ -222,7 +222,7 @@ def _solve(root, fun, x0, tol):
                        f"residual {err:.2e}; {sol.message})")
 
 
-def _initial_guess(brg, F_ext, E):
+def _initial_guess(brg, F_ext, E, M_ext=(0.0, 0.0)):
     """Displacement estimate from the Stribeck rule and the pure-axial relation."""
     from scipy.optimize import brentq
 
@@ -232,18 +232,26 @@ def _initial_guess(brg, F_ext, E):
     x0 = brg.x_ic - brg.x_oc
     r0 = brg.r_ic - brg.r_oc
     Fa, Fr = F_ext[0], math.hypot(F_ext[1], F_ext[2])
-    if Fa != 0.0:
-        s = math.copysign(1.0, Fa)
 
-        def axial(x):   # Fa = Z K (A_j - A)^1.5 sin(alpha) for a pure thrust
+    def thrust_shift(F, s):
+        def axial(x):   # F = Z K (A_j - A)^1.5 sin(alpha) for a pure thrust
             w_x, w_r = x0 + s * x, r0
             d = max(math.hypot(w_x, w_r) - brg.A, 0.0)
-            return brg.Z * Kn * d ** 1.5 * abs(w_x) / math.hypot(w_x, w_r) - abs(Fa)
+            return brg.Z * Kn * d ** 1.5 * abs(w_x) / math.hypot(w_x, w_r) - F
 
         hi = brg.A
         while axial(hi) < 0.0:
             hi *= 2.0
-        u0[0] = s * brentq(axial, 0.0, hi)
+        return brentq(axial, 0.0, hi)
+
+    if Fa != 0.0:
+        s = math.copysign(1.0, Fa)
+        u0[0] = s * thrust_shift(abs(Fa), s)
+    M = math.hypot(M_ext[0], M_ext[1])
+    if M > 0.0:
+        # tilt that gives the balls the axial shift of an equivalent thrust 4 M / r_ic
+        th = thrust_shift(4.0 * M / brg.r_ic, 1.0) / brg.r_ic
+        u0[3], u0[4] = th * M_ext[0] / M, th * M_ext[1] / M
     if Fr > 0.0:
         # Stribeck: Q_max = 5 Fr/(Z cos alpha); radial shift = play + Hertz approach
         d_max = (5.0 * Fr / (brg.Z * Kn)) ** (2.0 / 3.0)

@@ -52,7 +52,6 @@ def traction_coefficient(model, params, v):
         mu = params[0] * u if u <= params[1] else params[2]
     else:
         mu = params[0] * math.tanh(u / params[1])
-        return mu * s
     return mu * s
 
 
@@ -185,6 +184,10 @@ def strip_traction_full(n, e_roll, e_trans, a, b, Q, ball_center, ball_velocity,
     Rd = contact_radius
     ds = 2.0 * a / n_strips
     norm_w = 4.0 * a / 3.0
+    # Gauss-Chebyshev (2nd kind) points for the sqrt(1 - x^2/b_s^2) weight
+    wsum = 0.0
+    for k in range(n_roll):
+        wsum += 1.0 if n_roll == 1 else math.sin((k + 1) * math.pi / (n_roll + 1)) ** 2
     for i in range(n_strips):
         s_lo = -a + i * ds
         s_hi = s_lo + ds
@@ -209,15 +212,6 @@ def strip_traction_full(n, e_roll, e_trans, a, b, Q, ball_center, ball_velocity,
             r2 = ball_radius * n[2] + s * e_trans[2]
             nl0, nl1, nl2 = n[0], n[1], n[2]
         b_s = b * math.sqrt(max(0.0, 1.0 - (s / a) ** 2))
-        wsum = 0.0
-        for k in range(n_roll):
-            # Gauss-Chebyshev (2nd kind) points for the sqrt(1 - x^2/b_s^2) weight
-            if n_roll == 1:
-                u, wk = 0.0, 1.0
-            else:
-                th = (k + 1) * math.pi / (n_roll + 1)
-                u, wk = math.cos(th), math.sin(th) ** 2
-            wsum += wk
         for k in range(n_roll):
             if n_roll == 1:
                 u, wk = 0.0, 1.0

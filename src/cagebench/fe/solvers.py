@@ -225,7 +225,6 @@ def _block_shift_invert(K, M, fac, k, sigma, tol, rigid_basis, block_size,
         res = np.linalg.norm(KY - MY * theta[:k], axis=0)
         scale = (theta[:k] - sigma) * np.linalg.norm(MY, axis=0)
         bad = np.nonzero(res > tol * scale)[0]
-        print("DBG", restart, V.shape[1], len(bad), (res/scale).max(), np.sort(res/scale)[-5:])
         if len(bad) == 0:
             return theta[:k], Y
         # thick restart: keep the k wanted Ritz vectors (plus a few), extend from the

@@ -44,26 +44,34 @@ def constraint_dofs(R, n_candidates: int = 2000) -> np.ndarray:
 
 
 class InertiaReliefSolver:
-    """x = solve(f): the inertia-relieved static response of the free body (see module doc)."""
+    """x = solve(f): the inertia-relieved static response of the free body (see module doc).
+
+    The 6 DOFs S are held by a diagonal penalty α (K + α Σ e_s e_sᵀ is SPD); since the
+    relieved load causes no reaction on S, x_S = 0 and the solution is exact for any α.
+    """
 
     def __init__(self, K, M, R, backend: str = "auto"):
         self.M = M
         self.Rm = m_orthonormal(R, M)
         self.S = constraint_dofs(self.Rm)
-        self.free = np.setdiff1d(np.arange(K.shape[0]), self.S)
-        Kff = K[self.free][:, self.free]
-        self.fac = factorize(Kff, backend=backend, symmetric=True, positive_definite=True)
+        pin = np.zeros(K.shape[0])
+        pin[self.S] = float(np.median(K.diagonal()))
+        self.fac = factorize(K + sp.diags(pin), backend=backend, symmetric=True,
+                             positive_definite=True)
+        self.n_solves = 0
 
     def relieve(self, f):
         """P f = f − M Φ_r (Φ_rᵀ f): the self-equilibrated part of the load."""
         return f - self.M @ (self.Rm @ (self.Rm.T @ f))
 
+    def project(self, x):
+        """Pᵀ x = x − Φ_r (Φ_rᵀ M x): remove the rigid-body part (M-orthogonal to Φ_r)."""
+        return x - self.Rm @ (self.Rm.T @ (self.M @ x))
+
     def solve(self, f) -> np.ndarray:
         f = np.asarray(f, dtype=float)
-        fr = self.relieve(f)
-        x = np.zeros_like(fr)
-        x[self.free] = self.fac.solve(fr[self.free])
-        return x - self.Rm @ (self.Rm.T @ (self.M @ x))        # Pᵀ x
+        self.n_solves += 1 if f.ndim == 1 else f.shape[1]
+        return self.project(self.fac.solve(self.relieve(f)))
 
     def free_memory(self):
         self.fac.free()

@@ -20,16 +20,63 @@ N_MODES = 26                 # flexible normal modes (seed 002: 32 modes − 6 r
 FREQUENCY_LIMIT_HZ = 10000.0  # coordinates above are quasi-static (mode acceleration)
 DAMPING_RATIO = 0.02
 DEPENDENCY_TOL = 1e-10       # relative Gram eigenvalue below which a direction is dropped
+MODE_TOL = 1e-6              # relative eigen-residual of the free–free modes
 
 
-def flexible_modes(model, n_modes: int = N_MODES, backend: str = "auto"):
-    """(freqs_hz, Φ) of the lowest ``n_modes`` flexible free–free modes (6 rigid dropped)."""
+def flexible_modes_arpack(model, n_modes: int = N_MODES, backend: str = "auto"):
+    """(freqs_hz, Φ) of the lowest ``n_modes`` flexible modes by fe.solvers.free_modes
+    (shift-invert ARPACK, 6 rigid dropped): the independent reference of block_krylov_modes."""
     freqs, Phi, n_rigid = free_modes(model.K, model.M, n_modes=n_modes + 6,
                                      rigid_basis=model.rigid, backend=backend)
     if n_rigid != 6:
         raise RuntimeError(f"free-free modes: found {n_rigid} rigid modes, expected 6 "
                            f"(frequencies {np.round(freqs[:8], 2)} Hz): is the mesh one connected body?")
     return freqs[6:], Phi[:, 6:]
+
+
+def _m_orthonormalise_against(W, Q, MQ, M, tol=1e-10):
+    """W made M-orthogonal to Q (two Gram–Schmidt passes) and M-orthonormal (dependent
+    directions dropped)."""
+    for _ in range(2):
+        if Q is not None:
+            W = W - Q @ (MQ.T @ W)
+    G = W.T @ (M @ W)
+    s, U = np.linalg.eigh(0.5 * (G + G.T))
+    keep = s > tol * max(s.max(), 1e-300)
+    return W @ (U[:, keep] / np.sqrt(s[keep]))
+
+
+def block_krylov_modes(model, start, n_modes: int = N_MODES, tol: float = MODE_TOL,
+                       block: int | None = None, max_blocks: int = 12):
+    """Lowest ``n_modes`` flexible free–free modes by block inverse (Krylov) iteration
+    with Rayleigh–Ritz on the whole accumulated space.
+
+    Operator A = K⁺ P M (inertia-relieved flexibility, one Cholesky factor shared with the
+    static modes; rigid modes are its null space). ``start``: (n_dof, k) vectors M-orthogonal
+    to the rigid modes, e.g. the static attachment modes. Each step applies A to the
+    ``block`` lowest unconverged Ritz vectors; stops when every wanted Ritz pair has
+    ‖Kφ − θMφ‖ / ‖θMφ‖ < tol (Parlett, The Symmetric Eigenvalue Problem, §11 / §13).
+    Returns (freqs_hz, Φ M-orthonormal, info).
+    """
+    K, M, solver = model.K, model.M, model.solver
+    block = block or n_modes + 8
+    Q = _m_orthonormalise_against(start, None, None, M)
+    MQ = M @ Q
+    for it in range(max_blocks):
+        theta, Y = np.linalg.eigh(Q.T @ (K @ Q))
+        Phi = Q @ Y[:, :block]
+        MPhi = MQ @ Y[:, :block]
+        R = K @ Phi[:, :n_modes] - MPhi[:, :n_modes] * theta[:n_modes]
+        res = np.linalg.norm(R, axis=0) / np.linalg.norm(MPhi[:, :n_modes] * theta[:n_modes], axis=0)
+        if res.max() < tol and len(theta) >= n_modes:
+            freqs = np.sqrt(theta[:n_modes]) / (2 * np.pi)
+            return freqs, Phi[:, :n_modes], {"iterations": it, "subspace": Q.shape[1],
+                                             "max_residual": float(res.max())}
+        W = _m_orthonormalise_against(solver.solve(MPhi), Q, MQ, M)
+        Q = np.hstack([Q, W])
+        MQ = np.hstack([MQ, M @ W])
+    raise RuntimeError(f"free-free modes: block Krylov iteration did not converge in {max_blocks} "
+                       f"blocks (largest relative residual {res.max():.2e} > {tol:.0e})")
 
 
 def static_modes(model) -> np.ndarray:
@@ -98,10 +145,10 @@ def reduce(model, n_modes: int = N_MODES, frequency_limit_hz: float = FREQUENCY_
         raise ConfigError("damping_ratio", damping_ratio, "in [0, 1)")
     timings = {}
     step = _stepper(progress, timings)
-    with step("free-free modes"):
-        f_normal, Phi = flexible_modes(model, n_modes, backend)
     with step("attachment and centrifugal modes"):
         X = static_modes(model)
+    with step("free-free modes"):
+        f_normal, Phi, info = block_krylov_modes(model, X, n_modes)
     with step("M-orthonormalise"):
         Psi, lam, n_dropped = ritz_orthonormalise(np.hstack([Phi, X]), model.K, model.M)
         del Phi, X
@@ -132,7 +179,7 @@ def reduce(model, n_modes: int = N_MODES, frequency_limit_hz: float = FREQUENCY_
         youngs_modulus_ref=model.E if youngs_modulus_ref is None else youngs_modulus_ref,
         mesh_hash=model.mesh_hash,
         attrs={"n_dof": model.n_dof, "n_dropped_dependent": n_dropped, "timings_s": timings,
-               "n_normal_modes": n_modes})
+               "n_normal_modes": n_modes, "eigensolver": info})
     return body
 
 

@@ -45,8 +45,9 @@ def draw_sketch(g, png_path):
             ax.plot([c + sgn * math.sqrt(Rp ** 2 - Lc ** 2), c + sgn * math.sqrt(Ro ** 2 - Lc ** 2)],
                     [Lc, Lc], "k", lw=1.6)
     if g.has_relief:
-        ax.add_patch(Circle((p / 2, g.relief_axis_x), g.modification_radius, fc="white",
-                            ec="#d62728", lw=0.8, ls="-", zorder=3))
+        t = np.linspace(0, 2 * np.pi, 361)
+        cx, cy = p / 2 + g.modification_radius * np.cos(t), g.relief_axis_x + g.modification_radius * np.sin(t)
+        ax.fill(cx, cy, fc="white", ec="#d62728", lw=0.8, zorder=3)
         half = g.relief_chord / 2
         _dim(ax, (p / 2 - half, xb), (p / 2 + half, xb), "relief chord", off=(0, -0.5),
              colour="#d62728")

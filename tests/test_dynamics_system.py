@@ -1,0 +1,119 @@
+"""System-level validation of the bearing dynamics (issue 4, item 9).
+
+References: energy conservation of the frictionless undamped system; rolling
+kinematics n_c = 1/2 n_i (1 - D cos(a)/d_m) (Harris, seed 003); the independent
+quasi-static solver (scipy root on Harris/Jones equations); tolerance halving (§9).
+"""
+import math
+
+import numpy as np
+import pytest
+
+from cagebench.config import load_case
+from cagebench.dynamics import integrator as I
+from cagebench.dynamics import rhs as R
+from cagebench.dynamics.bodies import IP_CAGE_ON, IP_RING_FREE, IP_TRACTION, build_model
+from cagebench.dynamics.results import read_run
+from cagebench.dynamics.run import (SimulationError, initial_state, integrate, simulate,
+                                    static_solution)
+from cagebench.dynamics.state import BALL_SIZE, BALLS, RING_RATE, absolute_tolerances
+
+PRESET = "geometry/6208-crown-baseline.toml"
+
+
+def case_6208(*overrides):
+    return load_case(PRESET, list(overrides))
+
+
+def test_frictionless_undamped_motion_conserves_energy():
+    # balls orbiting in the grooves of a free inner ring (radial plane, so alpha = 0 and
+    # the Hertz force is the gradient of (2/5) K delta^2.5): kinetic + Hertz energy is exact
+    case = case_6208("lubricant.race_traction.model=\"none\"", "simulation.gravity_m_s2=0.0",
+                     "operating.inner_speed_rpm=0.0", "operating.radial_load_n=0.0",
+                     "operating.axial_load_n=0.0")
+    model = build_model(case)
+    model.ip[IP_CAGE_ON] = 0
+    model.ip[IP_RING_FREE] = 0b00110            # ring free in y and z
+    y = np.zeros(model.size)
+    dm, Z = case.bearing.pitch_diameter, case.bearing.n_balls
+    rng = np.random.default_rng(1)
+    for j in range(Z):
+        o = BALLS + BALL_SIZE * j
+        psi = 2 * math.pi * j / Z
+        r = 0.5 * dm + 4e-6 * rng.uniform(-1, 1)
+        y[o:o + 3] = 0.0, r * math.cos(psi), r * math.sin(psi)
+        v_orbit = 25.0 + rng.uniform(-1, 1)
+        y[o + 3:o + 6] = 0.0, -v_orbit * math.sin(psi), v_orbit * math.cos(psi)
+        y[o + 3 + 1:o + 6] += 0.3 * rng.uniform(-1, 1, 2)          # radial rattle
+        y[o + 6:o + 9] = -5000.0, 0.0, 0.0
+    y[RING_RATE + 1] = 0.05
+    atol = absolute_tolerances(Z, 0, 1e-10, 1e-2, 25.0, 5000.0)
+    t, Y, _, stats, status, _ = integrate(model, y, 2e-3, 1e-10, atol, 2e-5)
+    assert status == I.DONE
+    E = np.array([R.mechanical_energy(Y[k], model.p, model.ip) for k in range(len(t))])
+    assert np.max(np.abs(E - E[0])) / E[0] < 1e-6
+    # the test can fail: energy really moves between the balls, the ring and the contacts
+    ring_ke = 0.5 * model.p[13] * (Y[:, RING_RATE + 1] ** 2 + Y[:, RING_RATE + 2] ** 2)
+    ball_ke = 0.5 * model.p[2] * np.sum(Y[:, BALLS + 3:BALLS + 6] ** 2, axis=1)
+    assert np.ptp(ball_ke) > 20 * 1e-6 * E[0]        # one ball alone swings 50x the bound
+    assert np.ptp(ring_ke) > 0.0
+
+
+def _initial_contacts(case):
+    model = build_model(case)
+    y0, record = initial_state(case, model, "equilibrium")
+    qs = static_solution(case, model, centrifugal=True)
+    diag = np.zeros(R.diag_size(model.n_balls))
+    R.rhs(0.0, y0, np.zeros_like(y0), model.p, model.ip, model.tab, model.rows, diag)
+    k = R.DG_GLOBAL + R.DG_BALL_SIZE * np.arange(model.n_balls)
+    return model, qs, diag[k + R.DG_QI], diag[k + R.DG_QO], diag[k + R.DG_ALPHA_I]
+
+
+def test_initial_contacts_match_the_quasi_static_solver():
+    # pure thrust: the ring moves axially only, both models share the same geometry exactly
+    case = case_6208("operating.radial_load_n=0.0", "simulation.gravity_m_s2=0.0")
+    model, qs, Qi, Qo, ai = _initial_contacts(case)
+    assert np.allclose(Qi, qs.Q_i, rtol=1e-6)
+    assert np.allclose(Qo, qs.Q_o, rtol=1e-6)
+    assert np.allclose(ai, qs.alpha_i, atol=1e-8)
+    # combined load (A1): the quasi-static model keeps each ball in its nominal azimuthal
+    # plane, the dynamics uses the exact groove torus: a second-order difference
+    model, qs, Qi, Qo, ai = _initial_contacts(case_6208())
+    assert np.allclose(Qi, qs.Q_i, rtol=0.01)
+    assert np.allclose(Qo, qs.Q_o, rtol=0.01)
+
+
+def test_low_speed_heavy_load_cage_follows_rolling_kinematics():
+    # 6208 at 1000 r/min under a heavy radial load, started from rest: traction brings the
+    # balls and the cage to rolling speed; slip < 1 % and n_c = 1/2 n_i (1 - D/d_m)
+    case = case_6208("operating.inner_speed_rpm=1000.0", "operating.radial_load_n=5000.0",
+                     "operating.axial_load_n=0.0", 'simulation.start="rest"')
+    res = simulate(case, None, t_end=0.012, progress_bar=False)
+    s = res.summary
+    D, dm = case.bearing.ball_diameter, case.bearing.pitch_diameter
+    theory = 0.5 * 1000.0 * (1 - D / dm)                      # 427.24 r/min, alpha = 0
+    assert s["cage_speed_rpm_theory"] == pytest.approx(theory, rel=2e-3)
+    assert abs(s["cage_slip_rate"]) < 0.01
+    assert s["cage_speed_rpm_mean"] == pytest.approx(theory, rel=0.01)
+    assert res.cage_omega[0, 0] == 0.0                        # it really started at rest
+
+
+def test_halving_the_tolerance_keeps_cage_speed_and_pocket_force():
+    case = case_6208()
+    a = simulate(case, None, t_end=3e-3, progress_bar=False, rtol=1e-6).summary
+    b = simulate(case, None, t_end=3e-3, progress_bar=False, rtol=5e-7).summary
+    assert b["steps"] > a["steps"]
+    assert b["cage_speed_rpm_mean"] == pytest.approx(a["cage_speed_rpm_mean"], rel=1e-3)
+    assert a["pocket_force_max_n"] > 1.0
+    assert b["pocket_force_max_n"] == pytest.approx(a["pocket_force_max_n"], rel=0.03)
+
+
+def test_failure_names_time_and_keeps_partial_results(tmp_path):
+    case = case_6208("simulation.max_steps=60", "simulation.chunk_steps=20")
+    with pytest.raises(SimulationError) as e:
+        simulate(case, tmp_path, t_end=0.01, progress_bar=False)
+    assert 0.0 < e.value.t_reached < 0.01 and "max_steps" in str(e.value)
+    run = read_run(tmp_path / "run.h5")
+    assert run["_attrs"]["status"] == "max_steps"
+    assert run["time"][-1] <= e.value.t_reached and len(run["time"]) > 1
+    assert (tmp_path / "summary.json").is_file()
