@@ -117,3 +117,29 @@ def test_failure_names_time_and_keeps_partial_results(tmp_path):
     assert run["_attrs"]["status"] == "max_steps"
     assert run["time"][-1] <= e.value.t_reached and len(run["time"]) > 1
     assert (tmp_path / "summary.json").is_file()
+
+
+def test_drive_power_balances_friction_and_energy():
+    # with friction: int(drive torque x speed) + work of the loads = dissipated energy
+    # (traction strips + pocket friction) + change of kinetic + Hertz + pocket energy
+    from cagebench.dynamics.state import ACC_POCKET_POWER, ACC_RACE_POWER
+
+    case = case_6208('cage.guidance="ball"', "simulation.gravity_m_s2=0.0",
+                     "lubricant.pocket.damping_ns_m=0.0", "simulation.sample_interval_s=2e-6")
+    r = simulate(case, None, t_end=1e-3, progress_bar=False, rtol=1e-7)
+    p, t = r.model.p, r.t
+    drive = -r.d(R.DG_TORQUE_INNER) * r.d(R.DG_SPEED_INNER)
+    w_in = np.concatenate([[0.0], np.cumsum(0.5 * (drive[1:] + drive[:-1]) * np.diff(t))])
+    w_in += np.sum(r.d(R.DG_FEXT, 3) * (r.ring_position - r.ring_position[0]), axis=1)
+    acc = r.accumulators
+    w_diss = acc[:, ACC_RACE_POWER] + acc[:, ACC_POCKET_POWER]
+    w_diss -= w_diss[0]
+    fn = r.per_ball(R.DG_POCKET_FN)
+    Kn = r.model.info["pocket_stiffness_n_m1p5"]
+    e_pocket = np.sum(0.4 * Kn * (fn / Kn) ** (5.0 / 3.0), axis=1)      # (2/5) K (d - g)^2.5
+    w = r.cage_omega
+    e_cage = 0.5 * p[17] * w[:, 0] ** 2 + 0.5 * p[18] * (w[:, 1] ** 2 + w[:, 2] ** 2)
+    E = np.array([R.mechanical_energy(y, p, r.model.ip) for y in r.Y]) + e_pocket + e_cage
+    imbalance = w_in - w_diss - (E - E[0])
+    assert w_diss[-1] > 0.2 * w_in[-1] > 0.0
+    assert np.max(np.abs(imbalance)) < 2e-3 * w_in[-1]

@@ -24,12 +24,12 @@ def test_presets_pass_with_the_dimensions_of_the_definitions():
     D, cp, Lc, tb, Z, dm = 8.731, 0.23, 2.3, 2.4, 11, 60.0   # preset values (CASES.md A1)
     Rp = (D + cp) / 2
     assert g.pocket_radius == pytest.approx(4.4805)
-    assert g.x_back == pytest.approx(-(Rp + tb))
+    assert g.x_back == pytest.approx(-(D / 2 + tb))
     assert g.snap_opening == pytest.approx(2 * math.sqrt(Rp ** 2 - Lc ** 2))
     assert g.snap_opening < D
     assert g.pocket_pitch == pytest.approx(dm * math.sin(math.pi / Z))
     assert g.relief_chord == pytest.approx(2 * math.sqrt(2 * 7.0 * 1.0 - 1.0))   # R_m 7, h_r 1
-    assert g.relief_axis_x == pytest.approx(-(Rp + tb) - 7.0 + 1.0)
+    assert g.relief_axis_x == pytest.approx(-(D / 2 + tb) - 7.0 + 1.0)
     b = check_crown(load_case(BASELINE))
     assert not b.has_relief and b.bottom_thickness == pytest.approx(tb - 1.0)
 
@@ -49,9 +49,11 @@ BAD = {
     "relief cut deeper than the back ring": (["cage.relief_depth_mm=3.0"], "cage.relief_depth_mm"),
     "relief cut breaks through the beam": (["cage.beam_front_offset_mm=-4.2", "cage.relief_depth_mm=2.4"],
                                            "cage.relief_depth_mm"),
-    "relief cut too close to the pockets": (["cage.min_wall_mm=1.0", "cage.relief_depth_mm=2.3",
+    "relief cut too close to the pockets": (["cage.min_wall_mm=1.0", "cage.relief_depth_mm=2.2",
                                              "cage.modification_radius_mm=50.0"],
                                             "cage.modification_radius_mm"),
+    "neighbouring relief cuts merge and remove the back face": (
+        ["cage.modification_radius_mm=30.0", "cage.relief_depth_mm=2.0"], "cage.modification_radius_mm"),
     "cage wider than the bearing": (["bearing.width_mm=12.0"], "cage.bottom_thickness_mm"),
     "back ring beyond the ring face": (["cage.bottom_thickness_mm=5.0"], "cage.bottom_thickness_mm"),
 }
@@ -68,9 +70,10 @@ def test_bad_geometry_is_rejected_naming_the_key(what):
 
 
 def test_claw_overlap_threshold_matches_the_sphere_gap():
-    # neighbouring claw spheres (radius R_p + t_c) touch when 2(R_p + t_c) = 2 r_p sin(π/Z)
-    Rp, pitch, wall = 4.4805, 60.0 * math.sin(math.pi / 11), 0.5
-    t_limit = (pitch - wall) / 2 - Rp
+    # neighbouring claw spheres (radius D/2 + t_c) come within min_wall when
+    # 2(D/2 + t_c) = 2 r_p sin(π/Z) − min_wall
+    half_D, pitch, wall = 8.731 / 2, 60.0 * math.sin(math.pi / 11), 0.5
+    t_limit = (pitch - wall) / 2 - half_D
     check_crown(load_case(IMPROVED, [f"cage.claw_thickness_mm={t_limit - 0.01}"]))
     with pytest.raises(ConfigError):
         check_crown(load_case(IMPROVED, [f"cage.claw_thickness_mm={t_limit + 0.01}"]))

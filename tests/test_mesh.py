@@ -54,9 +54,9 @@ def quadrature_volume(case):
     b, c = case.raw["bearing"], case.raw["cage"]
     D, Z, rp = b["ball_diameter_mm"], b["n_balls"], b["pitch_diameter_mm"] / 2
     Rp = (D + c["pocket_clearance_mm"]) / 2
-    Ro = Rp + c.get("claw_thickness_mm", 1.5)
+    Ro = D / 2 + c.get("claw_thickness_mm", 1.5)
     rb, ro = c["bore_mm"] / 2, c["outer_diameter_mm"] / 2
-    xb, xf, Lc = -(Rp + c["bottom_thickness_mm"]), c.get("beam_front_offset_mm", 0.0), c["claw_length_mm"]
+    xb, xf, Lc = -(D / 2 + c["bottom_thickness_mm"]), c.get("beam_front_offset_mm", 0.0), c["claw_length_mm"]
     Rm, hr = c.get("modification_radius_mm", 0.0), c.get("relief_depth_mm", 1.0)
     xc = xb - Rm + hr
     sec = lambda R, x: math.sqrt(max(R * R - x * x, 0.0))   # noqa: E731
@@ -80,9 +80,9 @@ def qmc_volume(case, m=17):
     b, c = case.raw["bearing"], case.raw["cage"]
     D, Z, rp = b["ball_diameter_mm"], b["n_balls"], b["pitch_diameter_mm"] / 2
     Rp = (D + c["pocket_clearance_mm"]) / 2
-    Ro = Rp + c.get("claw_thickness_mm", 1.5)
+    Ro = D / 2 + c.get("claw_thickness_mm", 1.5)
     rb, ro = c["bore_mm"] / 2, c["outer_diameter_mm"] / 2
-    xb, xf, Lc = -(Rp + c["bottom_thickness_mm"]), c.get("beam_front_offset_mm", 0.0), c["claw_length_mm"]
+    xb, xf, Lc = -(D / 2 + c["bottom_thickness_mm"]), c.get("beam_front_offset_mm", 0.0), c["claw_length_mm"]
     Rm, hr = c.get("modification_radius_mm", 0.0), c.get("relief_depth_mm", 1.0)
     u = qmc.Sobol(3, scramble=True, seed=7).random_base2(m)
     r = np.sqrt(rb ** 2 + u[:, 0] * (ro ** 2 - rb ** 2))
@@ -143,6 +143,25 @@ def test_meshed_volume_matches_quadrature_and_qmc(improved_mesh):
     assert info["mass_g"] == pytest.approx(ref * 1e-9 * 1410.0 * 1e3, rel=0.01)
 
 
+@pytest.mark.parametrize("over", [
+    ["cage.beam_front_offset_mm=-1.0", "cage.claw_thickness_mm=3.0"],   # beams below the equator
+    ["bearing.n_balls=15", "cage.modification_radius_mm=2.0", "cage.relief_depth_mm=0.8"],
+    ["cage.bore_mm=57.5", "cage.outer_diameter_mm=63.0", "cage.guidance=\"ball\""],
+])
+def test_other_feasible_geometries_build_and_match_quadrature(over):
+    from cagebench.mesh import crown
+
+    case = load_case(IMPROVED, over)
+    g = check_crown(case)
+    with crown.gmsh_session() as gmsh:
+        volume = crown.build_crown(gmsh, g)
+        groups = crown.classify_surfaces(gmsh, g, volume)
+        assert gmsh.model.occ.getMass(3, volume) == pytest.approx(quadrature_volume(case), rel=2e-3)
+    assert all(groups[f"pocket_{j:02d}"] for j in range(1, g.n_pockets + 1))
+    assert all(groups[k] for k in ("claw_tips", "back_face", "outer_cylinder", "bore", "claw_outer"))
+    assert len(groups["claw_tips"]) == 2 * g.n_pockets                 # two claws per pocket
+
+
 def test_simplified_variant_without_claws_above_beam_or_relief():
     # claws reduced to a sliver (L_c just above the beam front): annulus slab − spheres
     over = ["cage.modification_radius_mm=0.0", "cage.beam_front_offset_mm=1.5", "cage.claw_length_mm=1.6"]
@@ -157,6 +176,7 @@ def _volumes(settings):
 
 
 @pytest.mark.parametrize("key, low, high, sign", [
+    ("pocket_clearance_mm", 0.10, 0.40, -1),
     ("claw_length_mm", 1.8, 2.6, +1),
     ("bottom_thickness_mm", 1.4, 2.4, +1),
     ("modification_radius_mm", 4.0, 10.0, -1),
@@ -167,21 +187,11 @@ def test_parameter_moves_volume_in_expected_direction(key, low, high, sign):
     assert v[1] - v[0] == pytest.approx(q[1] - q[0], rel=0.05, abs=0.5)   # by the predicted amount
 
 
-def test_pocket_clearance_removes_material_when_the_envelope_is_held():
-    # a larger pocket with back face and claw outer sphere fixed (t_b, t_c shrink by Δc_p/2)
-    v, q = _volumes([["cage.pocket_clearance_mm=0.10", "cage.bottom_thickness_mm=2.40",
-                      "cage.claw_thickness_mm=1.50"],
-                     ["cage.pocket_clearance_mm=0.40", "cage.bottom_thickness_mm=2.25",
-                      "cage.claw_thickness_mm=1.35"]])
-    assert v[1] < v[0]
-    assert v[1] - v[0] == pytest.approx(q[1] - q[0], rel=0.05)
-
-
-def test_pocket_clearance_at_fixed_walls_follows_the_definitions():
-    # docs/geometry.md: x_back = -(R_p + t_b) and R_o = R_p + t_c move with R_p, so at fixed
-    # t_b and t_c the envelope grows with the clearance faster than the pocket removes material
-    v, q = _volumes([["cage.pocket_clearance_mm=0.10"], ["cage.pocket_clearance_mm=0.40"]])
-    assert v[1] - v[0] == pytest.approx(q[1] - q[0], rel=0.05)
+def test_pocket_clearance_does_not_move_the_envelope():
+    # docs/geometry.md: back face and claw outer sphere are fixed by the ball (D/2 + t_b, D/2 + t_c)
+    g1, g2 = (check_crown(load_case(IMPROVED, [f"cage.pocket_clearance_mm={x}"])) for x in (0.10, 0.40))
+    assert (g1.x_back, g1.claw_outer_radius) == (g2.x_back, g2.claw_outer_radius)
+    assert g2.bottom_wall == pytest.approx(g1.bottom_wall - 0.15)
 
 
 def test_zero_modification_radius_means_no_cut():
@@ -289,3 +299,17 @@ def test_window_cage_and_infeasible_cage_are_rejected_before_meshing(tmp_path):
         mesh_case(load_case(IMPROVED, ["cage.claw_length_mm=0.8"]), cache_dir=tmp_path, progress=False)
     assert err.value.key == "cage.claw_length_mm"
     assert list(tmp_path.iterdir()) == []
+
+
+def test_explicit_out_dir_with_other_files_is_not_overwritten(tmp_path):
+    (tmp_path / "notes.txt").write_text("keep me")
+    with pytest.raises(ConfigError) as err:
+        mesh_case(load_case(IMPROVED), tmp_path, progress=False)
+    assert err.value.key == "--out" and (tmp_path / "notes.txt").read_text() == "keep me"
+
+
+def test_geometry_round_trips_through_mesh_json(improved_mesh):
+    from cagebench.mesh import load_geometry
+
+    case, result = improved_mesh
+    assert load_geometry(result.directory) == check_crown(case)

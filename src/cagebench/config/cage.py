@@ -23,7 +23,7 @@ class Cage:
     outer_diameter: float
     # crown-cage structure (None for a window cage)
     claw_length: float | None      # axial height of the claw tips above the pocket centre plane
-    bottom_thickness: float | None # axial wall from pocket bottom to back face
+    bottom_thickness: float | None # ball rear pole to back face (wall = t_b − c_p/2)
     modification_radius: float     # radius of the relief cut between pockets; 0 = none
     relief_depth: float            # depth of that cut into the back face
     claw_thickness: float | None   # wall thickness of the claw shell around the pocket

@@ -15,6 +15,7 @@ from .reader import DEG, RPM, Section, check_number
 TRACTION_MODELS = ("four_point", "gupta", "solid", "coulomb", "none")
 RACE_DAMPING = ("none", "hunt-crossley", "linear")
 STARTS = ("equilibrium", "rest")
+HELD_DOFS = ("axial", "tilt")
 
 
 # ---------------------------------------------------------------- [operating]
@@ -30,6 +31,7 @@ class Operating:
     rotating_load: float | list    # N, radial load turning with the inner ring (unbalance)
     rotating_load_phase: float     # rad, its direction at t = 0 from +Y towards +Z
     temperature_c: float
+    inner_ring_held: tuple = ()    # DOFs of the inner ring held by the shaft: "axial", "tilt"
 
 
 def _programme(s: Section, k: str, default, *, lo, hi, scale=1.0):
@@ -40,13 +42,9 @@ def _programme(s: Section, k: str, default, *, lo, hi, scale=1.0):
         v0 = r.number("from", 0.0, lo=lo, hi=hi)
         v1 = r.number("to", lo=lo, hi=hi)
         t0 = r.number("start_s", 0.0, lo=0.0, hi=1e4)
-        tr = r.number("response_time_s", lo=0.0, hi=1e4)
+        tr = r.number("response_time_s", lo=0.0, lo_open=True, hi=1e4)
         r.finish()
-        if tr == 0.0:
-            return v1 * scale if t0 == 0.0 else [[0.0, v0 * scale], [t0, v0 * scale],
-                                                 [t0 * (1 + 1e-12) + 1e-12, v1 * scale]]
-        rows = [[t0, v0 * scale], [t0 + tr, v1 * scale]]
-        return rows
+        return [[t0, v0 * scale], [t0 + tr, v1 * scale]]
     return s.table_or_number(k, default, lo=lo, hi=hi, scale=scale, x_lo=0.0)
 
 
@@ -62,9 +60,18 @@ def parse_operating(s: Section) -> Operating:
         rotating_load=_programme(s, "rotating_load_n", 0.0, lo=0.0, hi=1e6),
         rotating_load_phase=s.number("rotating_load_phase_deg", 0.0, lo=-360.0, hi=360.0, scale=DEG),
         temperature_c=s.number("temperature_c", 25.0, lo=-100.0, hi=300.0),
+        inner_ring_held=_held(s),
     )
     s.finish()
     return op
+
+
+def _held(s: Section) -> tuple:
+    v = s.raw("inner_ring_held", [])
+    if not isinstance(v, list) or any(x not in HELD_DOFS for x in v) or len(set(v)) != len(v):
+        raise ConfigError(s.key("inner_ring_held"), v,
+                          "a list of distinct entries among " + ", ".join(repr(h) for h in HELD_DOFS))
+    return tuple(v)
 
 
 def programme_values(v) -> list[float]:

@@ -98,6 +98,16 @@ class Model:
         return float(prog.programme_value(self.tab, self.rows, channel, t))
 
 
+def ring_free_mask(held) -> int:
+    """Bit mask of the free inner-ring DOFs (x, y, z, theta_y, theta_z)."""
+    mask = ALL_FREE
+    if "axial" in held:
+        mask &= ~0b00001
+    if "tilt" in held:
+        mask &= ~0b11000
+    return mask
+
+
 def groove_centres(D, f_i, f_o, dm, alpha0, pd, deep_groove):
     """Groove curvature centres (r_ic, x_ic, r_oc, x_oc) in the ring frames.
 
@@ -214,7 +224,7 @@ def build_model(case, rigid_cage=True, gravity=None) -> Model:
     ip[IP_TRACTION] = tid
     p[P_TRACTION:P_TRACTION + 6] = tpar
     ip[IP_KIND], ip[IP_Z], ip[IP_NMODES] = KIND_BEARING, Z, 0
-    ip[IP_RING_FREE] = ALL_FREE
+    ip[IP_RING_FREE] = ring_free_mask(op.inner_ring_held)
     ip[IP_CAGE_ON] = 1 if rigid_cage else 0
     ip[IP_NSTRIPS] = sim.n_strips
     tab, rows = prog.pack_programmes(dict(

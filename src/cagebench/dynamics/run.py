@@ -44,20 +44,72 @@ def _external_radial(case, model: Model, t=0.0):
 
 
 def static_solution(case, model: Model, centrifugal=True, t=0.0):
-    """Quasi-static equilibrium at the programme values at t (quasistatic.py)."""
+    """Quasi-static equilibrium at the programme values at t (quasistatic.py).
+
+    Held DOFs (operating.inner_ring_held): "tilt" keeps the tilts at zero; "axial" holds
+    the ring at the axial position the axial load alone gives (a position-controlled
+    preload) and finds the axial reaction of the shaft under the other loads
+    (`info["axial_reaction"]`).
+    """
     from .quasistatic import quasi_static_for
 
     mat, T = case.materials, case.operating.temperature_c
+    held = case.operating.inner_ring_held
     fy, fz = _external_radial(case, model, t)
     fy += model.p[P_GX + 1] * model.info["ring_mass_kg"]          # ring weight (g along -Y)
-    return quasi_static_for(
-        case.bearing, mat.balls.youngs_modulus(T), mat.balls.poisson_ratio(T),
-        mat.rings.youngs_modulus(T), mat.rings.poisson_ratio(T),
-        Fa=model.programme(prog.AXIAL_LOAD, t), Fr=math.hypot(fy, fz),
-        load_angle=math.atan2(fz, fy), My=model.programme(prog.MOMENT_Y, t),
-        Mz=model.programme(prog.MOMENT_Z, t), omega_i=model.programme(prog.INNER_SPEED, t),
-        omega_o=model.programme(prog.OUTER_SPEED, t), ball_density=mat.balls.density,
-        centrifugal=centrifugal, tilt=True)
+    kw = dict(Fr=math.hypot(fy, fz), load_angle=math.atan2(fz, fy),
+              My=model.programme(prog.MOMENT_Y, t), Mz=model.programme(prog.MOMENT_Z, t),
+              omega_i=model.programme(prog.INNER_SPEED, t),
+              omega_o=model.programme(prog.OUTER_SPEED, t), ball_density=mat.balls.density,
+              centrifugal=centrifugal, tilt="tilt" not in held)
+    if "tilt" in held:
+        kw["My"] = kw["Mz"] = 0.0                    # reacted by the shaft
+
+    def solve(Fa, **over):
+        return quasi_static_for(case.bearing, mat.balls.youngs_modulus(T),
+                                mat.balls.poisson_ratio(T), mat.rings.youngs_modulus(T),
+                                mat.rings.poisson_ratio(T), Fa=Fa, **{**kw, **over})
+
+    Fa = model.programme(prog.AXIAL_LOAD, t)
+    if "axial" not in held:
+        return solve(Fa)
+    x_hold = solve(Fa, Fr=0.0, My=0.0, Mz=0.0).displacement[0]
+    return _solve_held_axial(solve, Fa, x_hold, kw["Fr"] + abs(kw["My"]) + abs(kw["Mz"]))
+
+
+def _solve_held_axial(solve, Fa, x_hold, load):
+    """Axial reaction F with x(F) = x_hold (x rises with the thrust F)."""
+    from scipy.optimize import brentq
+
+    from cagebench.config import ConfigError
+
+    def gap(F):
+        try:
+            return solve(F).displacement[0] - x_hold
+        except (ConfigError, RuntimeError):
+            return -math.inf                        # not carried: the ring would slide back
+
+    lo, hi = Fa, Fa + 2.0 * load + 1.0
+    g_lo = gap(lo)
+    if abs(g_lo) < 1e-12:
+        res = solve(Fa)
+        res.info["axial_reaction"] = Fa
+        return res
+    for _ in range(60):
+        if gap(hi) > 0.0:
+            break
+        lo, hi = hi, 2.0 * hi
+    while not math.isfinite(g_lo):
+        mid = 0.5 * (lo + hi)
+        g_mid = gap(mid)
+        if g_mid > 0.0:
+            hi = mid
+        else:
+            lo, g_lo = mid, g_mid
+    F = brentq(gap, lo, hi, xtol=1e-9 * hi, rtol=1e-12)
+    res = solve(F)
+    res.info["axial_reaction"] = F
+    return res
 
 
 def static_carry_check(case):

@@ -131,9 +131,17 @@ def lame_parameters(E: float, nu: float) -> tuple[float, float]:
     return E * nu / ((1 + nu) * (1 - 2 * nu)), E / (2 * (1 + nu))
 
 
-def stiffness(basis: Basis, E: float, nu: float, intorder: int = STIFFNESS_INTORDER) -> sp.csr_matrix:
-    """Elastic stiffness K (CSR, symmetric): ∫ ε(v):C:ε(u) dV, isotropic C(E, ν)."""
+def stiffness(basis: Basis, E: float, nu: float, intorder: int = STIFFNESS_INTORDER,
+              engine: str = "vectorised") -> sp.csr_matrix:
+    """Elastic stiffness K (CSR, symmetric): ∫ ε(v):C:ε(u) dV, isotropic C(E, ν).
+
+    ``engine="skfem"`` assembles ``skfem.models.elasticity.linear_elasticity`` with the
+    basis' own quadrature instead (same matrix, 3–4× slower, more memory)."""
     lam, mu = lame_parameters(E, nu)
+    if engine == "skfem":
+        from skfem import asm
+        from skfem.models.elasticity import linear_elasticity
+        return asm(linear_elasticity(lam, mu), basis).tocsr()
     mesh = basis.mesh
     nodes = _element_nodes(mesh)
     _, W, _, dN = _reference(intorder)

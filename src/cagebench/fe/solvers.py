@@ -85,9 +85,13 @@ class PardisoFactorization(Factorization):
 class SuperLUFactorization(Factorization):
     backend = "superlu"
 
-    def __init__(self, A):
+    def __init__(self, A, symmetric: bool = False):
         self.shape = A.shape
-        self._lu = spla.splu(sp.csc_matrix(A), permc_spec="COLAMD")
+        if symmetric:   # symmetric ordering, diagonal pivots (SPD / quasi-definite)
+            self._lu = spla.splu(sp.csc_matrix(A), permc_spec="MMD_AT_PLUS_A",
+                                 diag_pivot_thresh=0.0, options={"SymmetricMode": True})
+        else:
+            self._lu = spla.splu(sp.csc_matrix(A), permc_spec="COLAMD")
 
     def solve(self, b):
         b = np.asarray(b, dtype=float)
@@ -128,14 +132,17 @@ def factorize(A, backend: str = "auto", symmetric: bool | None = None,
         if symmetric is None:
             symmetric = _is_symmetric(A)
         return PardisoFactorization(A, symmetric, positive_definite and symmetric)
-    return SuperLUFactorization(A)
+    if symmetric is None:
+        symmetric = _is_symmetric(A)
+    return SuperLUFactorization(A, symmetric and positive_definite)
 
 
 def default_shift(K, M) -> float:
-    """Negative shift σ = −1e-6 · median(diag K / diag M): well below the first flexible
-    eigenvalue of a free body (it scales with the mesh's highest frequency), far from 0."""
+    """Negative shift σ = −1e-8 · median(diag K / diag M). The median scales with the
+    mesh's highest eigenvalue (~(c/h)²), so σ sits ~1e-3 below the first flexible
+    eigenvalue of a compact body while K − σM stays well conditioned (κ ~ 1e9)."""
     d = K.diagonal() / M.diagonal()
-    return -1e-6 * float(np.median(d[d > 0]))
+    return -1e-8 * float(np.median(d[d > 0]))
 
 
 def free_modes(K, M, n_modes: int = 32, sigma: float | None = None, rigid_basis=None,
@@ -146,7 +153,7 @@ def free_modes(K, M, n_modes: int = 32, sigma: float | None = None, rigid_basis=
     Shift-invert about σ < 0 (``default_shift``) with one factorisation of K − σM.
     ``method="block"``: block Krylov (Lanczos) subspace of (K − σM)⁻¹M with full
     M-orthogonalisation and Rayleigh–Ritz, thick-restarted until every wanted pair
-    has relative residual ‖Kφ − λMφ‖ ≤ tol·(λ − σ)‖Mφ‖; its solves go in blocks,
+    has ‖Kφ − λMφ‖ ≤ tol·(max(λ, 0.1 λ_k) − σ)‖Mφ‖; its solves go in blocks,
     ~5× cheaper per vector than one by one. ``method="eigsh"``: ARPACK (k and sigma
     explicit, OPinv from the same factorisation). The rigid modes, if given, seed
     the subspace. Returns (freqs_hz ascending, Phi (n_dof, n_modes) M-normalised,
@@ -223,7 +230,8 @@ def _block_shift_invert(K, M, fac, k, sigma, tol, rigid_basis, block_size,
         theta, Q = np.linalg.eigh(0.5 * (H + H.T))
         Y, MY, KY = V @ Q[:, :k], MV @ Q[:, :k], KV @ Q[:, :k]
         res = np.linalg.norm(KY - MY * theta[:k], axis=0)
-        scale = (theta[:k] - sigma) * np.linalg.norm(MY, axis=0)
+        # relative residual; near-zero (rigid) pairs measured against 0.1 λ_k
+        scale = (np.maximum(theta[:k], 0.1 * theta[k - 1]) - sigma) * np.linalg.norm(MY, axis=0)
         bad = np.nonzero(res > tol * scale)[0]
         if len(bad) == 0:
             return theta[:k], Y

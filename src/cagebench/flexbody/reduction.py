@@ -10,6 +10,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+import scipy.linalg as sla
 
 from cagebench.fe.solvers import free_modes
 from cagebench.fe.stress import stress_recovery_operator
@@ -20,7 +21,7 @@ N_MODES = 26                 # flexible normal modes (seed 002: 32 modes − 6 r
 FREQUENCY_LIMIT_HZ = 10000.0  # coordinates above are quasi-static (mode acceleration)
 DAMPING_RATIO = 0.02
 DEPENDENCY_TOL = 1e-10       # relative Gram eigenvalue below which a direction is dropped
-MODE_TOL = 1e-6              # relative eigen-residual of the free–free modes
+MODE_TOL = 3e-4              # ‖θAφ − φ‖_M of the free–free modes (frequency error ~ 1e-7)
 
 
 def flexible_modes_arpack(model, n_modes: int = N_MODES, backend: str = "auto"):
@@ -34,20 +35,24 @@ def flexible_modes_arpack(model, n_modes: int = N_MODES, backend: str = "auto"):
     return freqs[6:], Phi[:, 6:]
 
 
-def _m_orthonormalise_against(W, Q, MQ, M, tol=1e-10):
-    """W made M-orthogonal to Q (two Gram–Schmidt passes) and M-orthonormal (dependent
-    directions dropped)."""
+def _m_orthonormalise_against(W, Q, MQ, M, tol=1e-20):
+    """W made M-orthogonal to Q (two Gram–Schmidt passes) and M-orthonormal; directions
+    whose remaining M-norm² is below tol × their initial one (already in span Q) are dropped."""
+    W = W / np.sqrt(np.einsum("ik,ik->k", W, M @ W))
     for _ in range(2):
         if Q is not None:
             W = W - Q @ (MQ.T @ W)
     G = W.T @ (M @ W)
     s, U = np.linalg.eigh(0.5 * (G + G.T))
-    keep = s > tol * max(s.max(), 1e-300)
-    return W @ (U[:, keep] / np.sqrt(s[keep]))
+    keep = s > tol
+    W = W @ (U[:, keep] / np.sqrt(s[keep]))
+    if Q is not None:                                     # one more pass after scaling up
+        W = W - Q @ (MQ.T @ W)
+    return W
 
 
 def block_krylov_modes(model, start, n_modes: int = N_MODES, tol: float = MODE_TOL,
-                       block: int | None = None, max_blocks: int = 12):
+                       block: int | None = None, max_blocks: int = 8):
     """Lowest ``n_modes`` flexible free–free modes by block inverse (Krylov) iteration
     with Rayleigh–Ritz on the whole accumulated space.
 
@@ -55,28 +60,37 @@ def block_krylov_modes(model, start, n_modes: int = N_MODES, tol: float = MODE_T
     static modes; rigid modes are its null space). ``start``: (n_dof, k) vectors M-orthogonal
     to the rigid modes, e.g. the static attachment modes. Each step applies A to the
     ``block`` lowest unconverged Ritz vectors; stops when every wanted Ritz pair has
-    ‖Kφ − θMφ‖ / ‖θMφ‖ < tol (Parlett, The Symmetric Eigenvalue Problem, §11 / §13).
+    ‖θ A φ − φ‖_M < tol, the residual of the inverse problem (Parlett, The Symmetric Eigenvalue Problem, §11 / §13).
     Returns (freqs_hz, Φ M-orthonormal, info).
     """
     K, M, solver = model.K, model.M, model.solver
-    block = block or n_modes + 8
-    Q = _m_orthonormalise_against(start, None, None, M)
-    MQ = M @ Q
+    block = block or n_modes + 6
+    Q0 = _m_orthonormalise_against(start, None, None, M)
+    cap = Q0.shape[1] + max_blocks * block
+    Q, MQ, KQ = (np.empty((K.shape[0], cap)) for _ in range(3))   # filled column-wise
+    m = Q0.shape[1]
+    Q[:, :m], MQ[:, :m], KQ[:, :m] = Q0, M @ Q0, K @ Q0
+    history = []
     for it in range(max_blocks):
-        theta, Y = np.linalg.eigh(Q.T @ (K @ Q))
-        Phi = Q @ Y[:, :block]
-        MPhi = MQ @ Y[:, :block]
-        R = K @ Phi[:, :n_modes] - MPhi[:, :n_modes] * theta[:n_modes]
-        res = np.linalg.norm(R, axis=0) / np.linalg.norm(MPhi[:, :n_modes] * theta[:n_modes], axis=0)
-        if res.max() < tol and len(theta) >= n_modes:
+        Kq, Mq = Q[:, :m].T @ KQ[:, :m], Q[:, :m].T @ MQ[:, :m]
+        theta, Y = sla.eigh(0.5 * (Kq + Kq.T), 0.5 * (Mq + Mq.T))
+        Y = Y[:, :block]
+        Phi = Q[:, :m] @ Y
+        AP = solver.solve(MQ[:, :m] @ Y)                         # A φ ≈ φ / θ
+        R = AP[:, :n_modes] * theta[:n_modes] - Phi[:, :n_modes]
+        res = np.sqrt(np.einsum("ik,ik->k", R, M @ R))       # ‖θ A φ − φ‖_M, ‖φ‖_M = 1
+        history.append(float(res.max()))
+        if res.max() < tol:
             freqs = np.sqrt(theta[:n_modes]) / (2 * np.pi)
-            return freqs, Phi[:, :n_modes], {"iterations": it, "subspace": Q.shape[1],
-                                             "max_residual": float(res.max())}
-        W = _m_orthonormalise_against(solver.solve(MPhi), Q, MQ, M)
-        Q = np.hstack([Q, W])
-        MQ = np.hstack([MQ, M @ W])
+            return freqs, Phi[:, :n_modes], {"iterations": it + 1, "subspace": m,
+                                             "max_residual": float(res.max()),
+                                             "residual_history": history}
+        W = _m_orthonormalise_against(AP, Q[:, :m], MQ[:, :m], M)
+        k = W.shape[1]
+        Q[:, m:m + k], MQ[:, m:m + k], KQ[:, m:m + k] = W, M @ W, K @ W
+        m += k
     raise RuntimeError(f"free-free modes: block Krylov iteration did not converge in {max_blocks} "
-                       f"blocks (largest relative residual {res.max():.2e} > {tol:.0e})")
+                       f"blocks (relative residuals {history} > {tol:.0e})")
 
 
 def static_modes(model) -> np.ndarray:

@@ -30,12 +30,13 @@ from .feasibility import (BACK_RING, BEAM, CLAW_ROOT, CLAW_TIP, POCKET_BOTTOM, R
 
 __all__ = ["mesh_case", "MeshResult", "mesh_hash", "check_crown", "crown_geometry", "CrownGeometry",
            "classify_region", "REGION_NAMES", "POCKET_BOTTOM", "CLAW_ROOT", "CLAW_TIP", "BEAM",
-           "BACK_RING", "SURFACE_CODES", "default_cache_dir", "BUILDER_VERSION"]
+           "BACK_RING", "SURFACE_CODES", "default_cache_dir", "BUILDER_VERSION", "load_geometry"]
 
 MM = 1e-3
 # point-data "surface_group" codes in cage.vtu (pockets carry their own index in "pocket")
 SURFACE_CODES = {"interior": 0, "pocket": 1, "claw_tips": 2, "back_face": 3, "outer_cylinder": 4,
                  "bore": 5, "beam_front": 6, "claw_outer": 7, "relief": 8}
+MESH_FILES = ("cage.msh", "cage.vtu", "mesh.json")
 _GMSH_TO_VTK_TET10 = np.array([0, 1, 2, 3, 4, 5, 6, 7, 9, 8])
 
 
@@ -107,6 +108,11 @@ def mesh_case(case, out_dir=None, size_mm=None, order=None, progress=True, *, ca
     old = _read_info(final)
     if old is not None and old.get("content_hash") == digest and not force:
         return MeshResult(final, old, geometry, reused=True)
+    if out_dir is not None and final.exists():
+        foreign = sorted(p.name for p in final.iterdir() if p.name not in MESH_FILES)
+        if foreign:
+            raise ConfigError("--out", str(final), f"a new or empty directory, or a previous mesh "
+                                                   f"directory (it holds {', '.join(foreign[:3])})")
     final.parent.mkdir(parents=True, exist_ok=True)
     tmp = final.parent / f".{final.name}.tmp-{os.getpid()}-{uuid.uuid4().hex[:8]}"
     tmp.mkdir()
@@ -119,6 +125,14 @@ def mesh_case(case, out_dir=None, size_mm=None, order=None, progress=True, *, ca
         if tmp.exists():
             shutil.rmtree(tmp, ignore_errors=True)
     return MeshResult(final, _read_info(final), geometry, reused=False)
+
+
+def load_geometry(mesh_dir) -> CrownGeometry:
+    """The CrownGeometry a mesh directory was built from (for classify_region downstream)."""
+    info = _read_info(Path(mesh_dir))
+    if info is None:
+        raise ConfigError("mesh_dir", str(mesh_dir), "a directory with a mesh.json")
+    return CrownGeometry.from_dict(info["parameters"]["geometry"])
 
 
 def _read_info(directory: Path):
@@ -217,6 +231,9 @@ def _statistics(gmsh, case, g, volume, groups, size, refine, order) -> dict:
         "quality_min": q_sicn[0], "quality_mean": q_sicn[1],
         "scaled_jacobian_min": q_sj[0], "scaled_jacobian_mean": q_sj[1],
         "nodes_per_group": per_group,
+        # guide_surface shares its faces with this group (readers that keep one physical
+        # tag per entity, e.g. meshio, drop guide_surface: use the alias)
+        "group_aliases": {"guide_surface": g.guide_surface},
         "region_codes": {str(k): v for k, v in REGION_NAMES.items()},
         "surface_codes": SURFACE_CODES,
         "parameters": {"bearing": raw.get("bearing", {}), "cage": raw.get("cage", {}),

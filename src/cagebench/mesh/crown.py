@@ -56,7 +56,9 @@ def _pocket_sphere(occ, g: CrownGeometry, radius: float, theta: float) -> int:
 
 def _relief_cylinder(occ, g: CrownGeometry, theta: float) -> int:
     """Cylinder of radius R_m, radial axis in the plane x = x_c, seam on the far (−x) side."""
-    s0, s1 = g.bore_radius - 1.0, g.outer_radius + 1.0
+    half = 0.5 * g.relief_chord                 # the cut must span the annulus at |w| <= half
+    s0 = math.sqrt(max(g.bore_radius ** 2 - half ** 2, 0.0)) - 1.0
+    s1 = g.outer_radius + 1.0
     tag = occ.addCylinder(0, 0, s0, 0, 0, s1 - s0, g.modification_radius)
     occ.rotate([(3, tag)], 0, 0, 0, 0, 0, 1, math.pi)                 # seam +x -> −x
     occ.rotate([(3, tag)], 0, 0, 0, 1, 0, 0, -0.5 * math.pi)          # axis z -> y (radial)

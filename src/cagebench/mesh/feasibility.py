@@ -32,14 +32,16 @@ class CrownGeometry:
     ball_diameter: float        # D
     pitch_radius: float         # r_p = d_m/2
     pocket_radius: float        # R_p = (D + c_p)/2
-    claw_outer_radius: float    # R_o = R_p + t_c
+    claw_outer_radius: float    # R_o = D/2 + t_c (fixed by the ball, not by the pocket)
     claw_thickness: float       # t_c
     bore_radius: float          # cage bore / 2
     outer_radius: float         # cage OD / 2
-    x_back: float               # back face, −(R_p + t_b)
+    x_back: float               # back face, −(D/2 + t_b)
     x_beam: float               # beam front face
     claw_length: float          # L_c: claw-tip plane x = L_c
-    bottom_thickness: float     # t_b
+    bottom_thickness: float     # t_b, measured from the ball's rear pole
+    bottom_wall: float          # material under the pocket: t_b − g, g = R_p − D/2
+    claw_wall: float            # material in the claw shell: t_c − g
     snap_opening: float         # d_snap = 2 sqrt(R_p² − L_c²)
     snap_interference: float    # (D − d_snap)/D
     pocket_pitch_angle: float   # 2π/Z
@@ -52,6 +54,7 @@ class CrownGeometry:
     relief_axis_x: float        # x_c = x_back − R_m + h_r
     relief_chord: float         # 2 sqrt(2 R_m h_r − h_r²), 0 without a cut
     relief_wall: float          # relief-cut surface to nearest pocket sphere (inf without a cut)
+    relief_land: float          # back-face land left between neighbouring cuts at the bore
     axial_extent: float         # L_c − x_back
     bearing_width: float
     guide_surface: str          # "outer_cylinder" or "bore"
@@ -72,14 +75,23 @@ class CrownGeometry:
         return np.array([self.pocket_centre(j) for j in range(1, self.n_pockets + 1)])
 
     def thinnest_wall(self) -> tuple[str, float]:
-        walls = {"bottom": self.bottom_thickness, "radial": self.radial_wall,
-                 "claw shell": self.claw_thickness, "beam": self.beam_width,
+        walls = {"bottom": self.bottom_wall, "radial": self.radial_wall,
+                 "claw shell": self.claw_wall, "beam": self.beam_width,
                  "claw gap": self.claw_gap}
         if self.has_relief:
             walls["relief to pocket"] = self.relief_wall
+            walls["back-face land between relief cuts"] = self.relief_land
             walls["above relief"] = self.x_beam - self.x_back - self.relief_depth
         name = min(walls, key=walls.get)
         return name, walls[name]
+
+    @classmethod
+    def from_dict(cls, d: dict) -> "CrownGeometry":
+        """Inverse of to_dict (e.g. mesh.json["parameters"]["geometry"])."""
+        d = dict(d)
+        if d.get("relief_wall") is None:
+            d["relief_wall"] = math.inf
+        return cls(**d)
 
     def to_dict(self) -> dict:
         d = asdict(self)
@@ -128,9 +140,12 @@ def crown_geometry(case) -> CrownGeometry:
     D, rp = b.ball_diameter / MM, 0.5 * b.pitch_diameter / MM
     Rp = c.pocket_radius(b.ball_diameter) / MM
     tc, tb, Lc = c.claw_thickness / MM, c.bottom_thickness / MM, c.claw_length / MM
-    Ro = Rp + tc
+    # the envelope (back face, claw outer sphere) is fixed by the ball; the pocket gap
+    # g = R_p − D/2 is cut out of it, so a larger clearance removes material
+    Ro = 0.5 * D + tc
     rb, ro = 0.5 * c.bore / MM, 0.5 * c.outer_diameter / MM
-    x_back, x_beam = -(Rp + tb), c.beam_front_offset / MM
+    x_back, x_beam = -(0.5 * D + tb), c.beam_front_offset / MM
+    gap = Rp - 0.5 * D
     d_snap = 2.0 * math.sqrt(max(Rp * Rp - Lc * Lc, 0.0))
     pitch = 2.0 * rp * math.sin(math.pi / Z)
     # claw shells are clipped to x_beam <= x <= L_c: their nearest approach is in the
@@ -149,11 +164,13 @@ def crown_geometry(case) -> CrownGeometry:
     return CrownGeometry(
         n_pockets=Z, ball_diameter=D, pitch_radius=rp, pocket_radius=Rp, claw_outer_radius=Ro,
         claw_thickness=tc, bore_radius=rb, outer_radius=ro, x_back=x_back, x_beam=x_beam,
-        claw_length=Lc, bottom_thickness=tb, snap_opening=d_snap,
+        claw_length=Lc, bottom_thickness=tb, bottom_wall=tb - gap, claw_wall=tc - gap,
+        snap_opening=d_snap,
         snap_interference=(D - d_snap) / D, pocket_pitch_angle=2.0 * math.pi / Z,
         pocket_pitch=pitch, beam_width=pitch - 2.0 * Rp, claw_gap=claw_gap, radial_wall=ro - rb,
         modification_radius=Rm, relief_depth=hr, relief_axis_x=xc, relief_chord=chord,
-        relief_wall=relief_wall, axial_extent=Lc - x_back, bearing_width=b.width / MM,
+        relief_wall=relief_wall,
+        relief_land=2.0 * (rb * math.sin(math.pi / Z) - 0.5 * chord), axial_extent=Lc - x_back, bearing_width=b.width / MM,
         guide_surface="bore" if c.guidance == "inner-land" else "outer_cylinder")
 
 
@@ -181,13 +198,15 @@ def check_crown(case) -> CrownGeometry:
              f"{f(g.snap_opening)} mm; (D - d_snap)/D = {f(g.snap_interference)} exceeds "
              f"max_snap_interference = {case.cage.max_snap_interference})")
     # walls
-    _require(g.bottom_thickness >= w, "cage.bottom_thickness_mm", c.get("bottom_thickness_mm"),
-             f">= min_wall_mm = {f(w)} (pocket-bottom wall)")
+    gap = g.pocket_radius - g.ball_diameter / 2
+    _require(g.bottom_wall >= w, "cage.bottom_thickness_mm", c.get("bottom_thickness_mm"),
+             f">= {f(w + gap)} (pocket-bottom wall t_b − c_p/2 = {f(g.bottom_wall)} mm < "
+             f"min_wall_mm = {f(w)})")
     _require(g.radial_wall >= w, "cage.outer_diameter_mm", c.get("outer_diameter_mm"),
              f">= bore_mm + {f(2 * w)} (radial wall (OD - bore)/2 = {f(g.radial_wall)} mm "
              f"< min_wall_mm)")
-    _require(g.claw_thickness >= w, "cage.claw_thickness_mm", c.get("claw_thickness_mm"),
-             f">= min_wall_mm = {f(w)}")
+    _require(g.claw_wall >= w, "cage.claw_thickness_mm", c.get("claw_thickness_mm"),
+             f">= {f(w + gap)} (claw shell t_c − c_p/2 = {f(g.claw_wall)} mm < min_wall_mm = {f(w)})")
     _require(g.beam_width >= w, "cage.pocket_clearance_mm", c.get("pocket_clearance_mm"),
              f"<= {f(g.pocket_pitch - g.ball_diameter - w)} (beam between pockets on the pitch "
              f"circle is {f(g.beam_width)} mm < min_wall_mm = {f(w)})")
@@ -197,12 +216,16 @@ def check_crown(case) -> CrownGeometry:
              f"< min_wall_mm = {f(w)})")
     # relief cut between pockets
     if g.has_relief:
-        _require(g.relief_depth <= g.bottom_thickness, "cage.relief_depth_mm", c.get("relief_depth_mm"),
-                 f"<= bottom_thickness_mm = {f(g.bottom_thickness)} (the cut must stay inside "
+        _require(g.relief_depth <= g.bottom_wall, "cage.relief_depth_mm", c.get("relief_depth_mm"),
+                 f"<= {f(g.bottom_wall)} (the pocket-bottom wall: the cut must stay inside "
                  f"the back ring)")
         above = g.x_beam - g.x_back - g.relief_depth
         _require(above >= w, "cage.relief_depth_mm", c.get("relief_depth_mm"),
                  f"<= {f(g.x_beam - g.x_back - w)} (the relief cut breaks through the beam)")
+        land = g.relief_land
+        _require(land >= w, "cage.modification_radius_mm", c.get("modification_radius_mm"),
+                 f"smaller (neighbouring relief cuts leave a {f(land)} mm land of the back face "
+                 f"at the bore < min_wall_mm = {f(w)}; relief chord {f(g.relief_chord)} mm)")
         _require(g.relief_wall >= w, "cage.modification_radius_mm", c.get("modification_radius_mm"),
                  f"smaller (wall between relief cut and pocket is {f(g.relief_wall)} mm "
                  f"< min_wall_mm = {f(w)})")

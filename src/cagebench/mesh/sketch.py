@@ -22,7 +22,7 @@ def draw_sketch(g, png_path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.patches import Circle, Polygon, Rectangle, Wedge
+    from matplotlib.patches import Circle, Rectangle, Wedge
 
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(13, 5.6), gridspec_kw=dict(width_ratios=[2.3, 1]))
     grey, pocket = "#c9d1d9", "white"
@@ -70,7 +70,7 @@ def draw_sketch(g, png_path):
     _dim(ax, (math.sqrt(Ro ** 2 - xg ** 2), xg), (p - math.sqrt(Ro ** 2 - xg ** 2), xg), "claw gap",
          off=(0, 0.45), fs=7)
     ax.text(p / 2, xf - 0.5, "beam front x_beam", ha="center", fontsize=7)
-    ax.text(s0 + 0.3, xb + 0.3, "back face x_back = −(R_p + t_b)", fontsize=7, va="bottom")
+    ax.text(s0 + 0.3, xb + 0.3, "back face x_back = −(D/2 + t_b)", fontsize=7, va="bottom")
     ax.text(p + Ro + 0.3, Lc, "claw tips x = L_c", fontsize=7, va="center")
     ax.set(xlim=(s0, s1), ylim=(xb - 3.8, Lc + 2.2), aspect="equal",
            xlabel="circumferential position on the pitch circle (mm, developed)", ylabel="x (mm, bearing axis)")

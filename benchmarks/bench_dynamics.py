@@ -1,0 +1,52 @@
+"""Benchmark: the 6208 reference case (CASES.md A1), rigid cage, 0.1 s simulated.
+
+26 000 r/min, axial 550 N, radial 850 N, 25 °C, started from quasi-static equilibrium.
+Target: <= 20 s wall on the 2-core CI machine, numba compile (cached) excluded and
+reported separately. Prints the cost per shaft revolution, the step count and the
+summary metrics.
+
+    .venv/bin/python benchmarks/bench_dynamics.py [--t-end 0.1] [--case geometry/...toml]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--case", default="geometry/6208-crown-baseline.toml")
+    ap.add_argument("--t-end", type=float, default=0.1)
+    ap.add_argument("--target-s", type=float, default=20.0)
+    args = ap.parse_args(argv)
+
+    t0 = time.perf_counter()
+    from cagebench.config import load_case
+    from cagebench.dynamics.run import simulate
+
+    case = load_case(args.case)
+    # compile (or load the numba cache) with a tiny run
+    simulate(case, None, t_end=2e-5, progress_bar=False)
+    compile_s = time.perf_counter() - t0
+
+    res = simulate(case, None, t_end=args.t_end, progress_bar=False)
+    s = res.summary
+    wall = s["elapsed_s"]
+    revs = s["inner_speed_rpm_mean"] / 60.0 * args.t_end
+    load = os.getloadavg()
+    print(f"case {case.name}: {args.t_end} s simulated = {revs:.1f} shaft revolutions")
+    print(f"wall {wall:.2f} s (target <= {args.target_s} s), import + compile/cache {compile_s:.2f} s, "
+          f"load average {load[0]:.2f}")
+    print(f"cost per shaft revolution {wall / revs * 1e3:.1f} ms; steps {s['steps']}, "
+          f"rejected {s['rejected_steps']}, RHS evaluations {s['rhs_evaluations']}, "
+          f"mean step {args.t_end / s['steps'] * 1e6:.2f} us")
+    print(json.dumps(s, indent=1, default=float))
+    return 0 if wall <= args.target_s else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,156 @@
+"""flexbody.h5 (schema: docs/flexbody.md), modes.vtu and modes.json.
+
+Every file is written to a temporary sibling and renamed into place (atomic on POSIX).
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import uuid
+from pathlib import Path
+
+import numpy as np
+
+from .body import REGION_NAMES, FlexBody
+from .interface import DIRECTIONS
+
+FORMAT, VERSION = "cagebench-flexbody", 1
+UNITS = "SI: m, kg, s, N, Pa; mode shapes m per unit modal coordinate (kg^-1/2)"
+# dataset path of every array field of FlexBody
+LAYOUT = {
+    "nodes": "mesh/nodes", "elements": "mesh/elements", "surface_nodes": "mesh/surface_nodes",
+    "surface_regions": "mesh/surface_regions",
+    "eigenvalues": "basis/eigenvalues", "normal_mode_frequencies_hz": "basis/normal_mode_frequencies_hz",
+    "mode_shapes": "basis/mode_shapes", "stress_shapes": "basis/stress_shapes",
+    "pocket_map": "interface/pocket_map", "pocket_centre_map": "interface/pocket_centre_map",
+    "pocket_centres": "interface/pocket_centres", "pocket_radii": "interface/pocket_radii",
+    "pocket_frames": "interface/pocket_frames", "patch_area": "interface/patch_area",
+    "patch_half_angle_deg": "interface/patch_half_angle_deg",
+    "spin_softening": "modal/spin_softening", "gyroscopic": "modal/gyroscopic",
+    "centrifugal_load": "modal/centrifugal_load", "damping_ratio": "modal/damping_ratio",
+    "retained": "modal/retained", "rigid_mass_matrix": "modal/rigid_mass_matrix",
+}
+SCALARS = ("frequency_limit_hz", "youngs_modulus", "poisson_ratio", "density", "temperature_c",
+           "youngs_modulus_ref", "mesh_hash")
+
+
+def _atomic_path(path: Path) -> Path:
+    return path.parent / f".{path.name}.tmp-{os.getpid()}-{uuid.uuid4().hex[:8]}"
+
+
+def _commit(tmp: Path, path: Path):
+    os.replace(tmp, path)
+
+
+def write_flexbody(body: FlexBody, path, material=None) -> Path:
+    """Write ``body`` to ``path`` (flexbody.h5) atomically; ``material`` adds its E(T) table."""
+    import h5py
+
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = _atomic_path(path)
+    try:
+        with h5py.File(tmp, "w") as h5:
+            h5.attrs.update({"format": FORMAT, "version": VERSION, "units": UNITS,
+                             "directions": json.dumps(DIRECTIONS),
+                             "region_names": json.dumps(REGION_NAMES),
+                             "attrs": json.dumps(body.attrs, default=_json_default)})
+            for name in SCALARS:
+                value = getattr(body, name)
+                h5.attrs[name] = np.nan if value is None else value
+            for name, dset in LAYOUT.items():
+                h5.create_dataset(dset, data=np.asarray(getattr(body, name)))
+            h5["modal/residual_pocket_flexibility"] = body.residual_pocket_flexibility()
+            h5["modal/residual_centrifugal_displacement"] = body.residual_centrifugal_displacement()
+            h5["basis/frequencies_hz"] = body.frequencies_hz
+            if material is not None:
+                h5.attrs["youngs_modulus_table"] = np.array(material.youngs_modulus_table, float)
+                h5.attrs["poisson_table"] = np.array(material.poisson_table, float)
+                h5.attrs["material_name"] = material.name
+        _commit(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
+
+
+def read_flexbody(path) -> FlexBody:
+    """Read flexbody.h5 back into a FlexBody (ValueError if it is not one)."""
+    import h5py
+
+    with h5py.File(path, "r") as h5:
+        if h5.attrs.get("format") != FORMAT:
+            raise ValueError(f"{path}: not a {FORMAT} file")
+        if int(h5.attrs["version"]) > VERSION:
+            raise ValueError(f"{path}: version {h5.attrs['version']} is newer than {VERSION}")
+        kw = {name: h5[dset][()] for name, dset in LAYOUT.items()}
+        for name in SCALARS:
+            v = h5.attrs[name]
+            kw[name] = (None if isinstance(v, float) and np.isnan(v) else
+                        (str(v) if name == "mesh_hash" else float(v)))
+        kw["attrs"] = json.loads(h5.attrs.get("attrs", "{}"))
+    kw["retained"] = kw["retained"].astype(bool)
+    return FlexBody(**kw)
+
+
+def write_modes_vtu(body: FlexBody, path, n_modes: int | None = None) -> Path:
+    """ParaView file: the mesh (tetra10, mm) with each basis vector as point data
+    ``mode_NNN`` (displacement, mm per unit q) and the surface region codes."""
+    import meshio
+
+    path = Path(path)
+    n = body.n_coordinates if n_modes is None else min(n_modes, body.n_coordinates)
+    f = body.frequencies_hz
+    point_data = {f"mode_{i + 1:03d}": 1e3 * body.mode_shapes[:, :, i].astype(np.float32) for i in range(n)}
+    region = np.full(len(body.nodes), -1, dtype=np.int8)
+    region[body.surface_nodes] = body.surface_regions
+    point_data["surface_region"] = region
+    mesh = meshio.Mesh(1e3 * body.nodes, [("tetra10", body.elements)], point_data=point_data,
+                       field_data={})
+    tmp = _atomic_path(path).with_suffix(".vtu")
+    try:
+        meshio.write(tmp, mesh, file_format="vtu")
+        _commit(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    (path.parent / (path.stem + "_frequencies.txt")).write_text(
+        "\n".join(f"mode_{i + 1:03d} {f[i]:.3f} Hz" for i in range(n)) + "\n")
+    return path
+
+
+def modes_summary(body: FlexBody, **extra) -> dict:
+    """What modes.json holds (docs/flexbody.md)."""
+    return {
+        "frequencies_hz": [round(float(v), 4) for v in body.normal_mode_frequencies_hz],
+        "basis_frequencies_hz": [round(float(v), 3) for v in body.frequencies_hz],
+        "n_dof": int(body.attrs.get("n_dof", 3 * len(body.nodes))),
+        "n_nodes": int(len(body.nodes)), "n_elements": int(len(body.elements)),
+        "n_surface_nodes": int(len(body.surface_nodes)),
+        "n_coordinates": body.n_coordinates, "n_retained": int(body.retained.sum()),
+        "frequency_limit_hz": body.frequency_limit_hz, "n_pockets": body.n_pockets,
+        "mass_kg": body.mass, "temperature_c": body.temperature_c,
+        "youngs_modulus_mpa": body.youngs_modulus / 1e6, "poisson_ratio": body.poisson_ratio,
+        "density_kg_m3": body.density, "mesh_hash": body.mesh_hash,
+        "timings_s": body.attrs.get("timings_s", {}), **extra}
+
+
+def write_json(data: dict, path) -> Path:
+    path = Path(path)
+    tmp = _atomic_path(path)
+    tmp.write_text(json.dumps(data, indent=1, default=_json_default))
+    _commit(tmp, path)
+    return path
+
+
+def _json_default(v):
+    if isinstance(v, np.integer):
+        return int(v)
+    if isinstance(v, np.floating):
+        return float(v)
+    if isinstance(v, np.ndarray):
+        return v.tolist()
+    if dataclasses.is_dataclass(v):
+        return dataclasses.asdict(v)
+    return str(v)

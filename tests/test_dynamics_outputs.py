@@ -1,0 +1,79 @@
+"""`cagebench simulate`, run.h5 / summary.json, and the metrics on synthetic histories."""
+import json
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from cagebench.cli import main
+from cagebench.dynamics import metrics as M
+from cagebench.dynamics.results import read_run
+
+PRESET = "geometry/6208-crown-baseline.toml"
+SUMMARY_KEYS = ("cage_speed_rpm_mean", "cage_speed_rpm_theory", "cage_slip_rate", "whirl_ratio",
+                "whirl_deviation_ratio", "pocket_force_max_n", "land_force_max_n",
+                "friction_torque_nmm_mean", "friction_torque_nmm_std", "wear_rate_pocket_mm3_s",
+                "wear_rate_land_mm3_s", "wear_trend_pocket", "wear_trend_land",
+                "ball_axial_excursion_um", "kannel_bupara_damping_number", "elapsed_s", "steps")
+DATASETS = ("time", "state", "inner_ring/position", "inner_ring/tilt", "inner_ring/friction_torque",
+            "balls/position", "balls/omega", "balls/inner_load", "balls/outer_load",
+            "balls/inner_contact_angle", "balls/outer_contact_angle", "cage/position",
+            "cage/omega", "pockets/force", "pockets/normal_force", "guide_land/force",
+            "guide_land/torque", "accumulators")
+
+
+def test_simulate_command_writes_the_documented_files(tmp_path, capsys):
+    rc = main(["simulate", PRESET, "--rigid-cage", "--out", str(tmp_path), "--t-end", "0.0005",
+               "--no-progress", "--set", "simulation.sample_interval_s=1e-5"])
+    assert rc == 0
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    for k in SUMMARY_KEYS:
+        assert k in summary and summary[k] is not None, k
+    assert summary["status"] == "done" and summary["steps"] > 0
+    run = read_run(tmp_path / "run.h5")
+    for name in DATASETS:
+        assert name in run, name
+    n = len(run["time"])
+    assert n == 51 and run["time"][-1] == pytest.approx(5e-4)
+    assert run["balls/position"].shape == (n, 11, 3)
+    assert run["pockets/force"].shape == (n, 11, 3)
+    # the inner ring spins at 26 000 r/min
+    assert np.allclose(run["inner_ring/speed"], 26000 * 2 * math.pi / 60)
+
+
+def test_simulate_command_refuses_bad_requests(tmp_path, capsys):
+    assert main(["simulate", PRESET, "--out", str(tmp_path)]) == 2            # no --rigid-cage
+    assert main(["simulate", PRESET, "--rigid-cage", "--out", str(tmp_path), "--t-end", "-1"]) == 2
+    assert main(["simulate", PRESET, "--rigid-cage", "--out", str(tmp_path),
+                 "--set", "operating.radial_load_n=1e5"]) == 2
+    assert "radial_load_n" in capsys.readouterr().err
+    assert not (tmp_path / "run.h5").exists()
+
+
+def test_cage_speed_theory_matches_published_train_frequency():
+    # CWRU 6205 (CASES.md B): fundamental train frequency 0.39828 x shaft
+    assert M.cage_speed_theory(1.0, 0.0, 7.940, 39.040, 0.0) == pytest.approx(0.39828, abs=5e-5)
+
+
+def test_whirl_ratio_and_deviation_of_synthetic_orbits():
+    t = np.linspace(0.0, 0.05, 20001)
+    w = 2 * math.pi * 180.0
+    rate, sigma = M.whirl(t, 50e-6 * np.cos(w * t), 50e-6 * np.sin(w * t))
+    assert rate == pytest.approx(w, rel=1e-6) and sigma < 1e-6
+    a, b = 60e-6, 30e-6                     # ellipse: v = w sqrt(a^2 sin^2 + b^2 cos^2)
+    rate, sigma = M.whirl(t, a * np.cos(w * t), b * np.sin(w * t))
+    v = lambda th: w * math.sqrt(a * a * math.sin(th) ** 2 + b * b * math.cos(th) ** 2)
+    mean = quad(v, 0, 2 * math.pi)[0] / (2 * math.pi)
+    var = quad(lambda th: (v(th) - mean) ** 2, 0, 2 * math.pi)[0] / (2 * math.pi)
+    assert sigma == pytest.approx(math.sqrt(var) / mean, rel=1e-3)
+    assert rate == pytest.approx(w, rel=1e-3)
+
+
+def test_archard_rate_and_trend():
+    t = np.linspace(0.0, 2.0, 401)
+    k = 1e-15
+    assert M.archard_rate(3.0 * t, t, k) == pytest.approx(3.0 * k)       # constant P V = 3 W
+    assert M.wear_trend(3.0 * t, t, k) == pytest.approx(0.0, abs=1e-12)
+    # int P V = t^2: W(first half) = T/2, W(second half) = 3T/2 -> (W2 - W1)/mean = 1
+    assert M.wear_trend(t ** 2, t, k) == pytest.approx(1.0, rel=1e-9)
