@@ -6,7 +6,7 @@ import pytest
 from cagebench.config import ConfigError, load_case
 from cagebench.config.operating import check_operating
 from cagebench.dynamics.traction import FOUR_POINT, traction_coefficient
-from cagebench.dynamics.bodies import build_model
+from cagebench.dynamics.bodies import P_TRACTION, build_model
 
 PRESET = "geometry/6208-crown-baseline.toml"
 
@@ -61,7 +61,7 @@ def test_units_programmes_and_defaults_reach_the_model():
     assert lub.viscosity_at(60.0) == pytest.approx(6.3e-3, rel=1e-3)
     model = build_model(case)
     # four-point traction curve (CASES.md B): mu(1.0 m/s) = 0.050 is the maximum, mu(inf) = 0.036
-    tp = model.p[41:47]
+    tp = model.p[P_TRACTION:P_TRACTION + 6]
     assert traction_coefficient(FOUR_POINT, tp, 1.0) == pytest.approx(0.05, rel=1e-6)
     assert traction_coefficient(FOUR_POINT, tp, 50.0) == pytest.approx(0.036, rel=1e-3)
     assert model.programme(5, 0.1) == pytest.approx(62.5)

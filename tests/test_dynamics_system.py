@@ -12,7 +12,8 @@ import pytest
 from cagebench.config import load_case
 from cagebench.dynamics import integrator as I
 from cagebench.dynamics import rhs as R
-from cagebench.dynamics.bodies import IP_CAGE_ON, IP_RING_FREE, IP_TRACTION, build_model
+from cagebench.dynamics.bodies import (IP_CAGE_ON, IP_RING_FREE, P_IT_CAGE, P_IX_CAGE, P_M_BALL,
+                                       P_M_RING, build_model)
 from cagebench.dynamics.results import read_run
 from cagebench.dynamics.run import (SimulationError, initial_state, integrate, simulate,
                                     static_solution)
@@ -53,8 +54,8 @@ def test_frictionless_undamped_motion_conserves_energy():
     E = np.array([R.mechanical_energy(Y[k], model.p, model.ip) for k in range(len(t))])
     assert np.max(np.abs(E - E[0])) / E[0] < 1e-6
     # the test can fail: energy really moves between the balls, the ring and the contacts
-    ring_ke = 0.5 * model.p[13] * (Y[:, RING_RATE + 1] ** 2 + Y[:, RING_RATE + 2] ** 2)
-    ball_ke = 0.5 * model.p[2] * np.sum(Y[:, BALLS + 3:BALLS + 6] ** 2, axis=1)
+    ring_ke = 0.5 * model.p[P_M_RING] * (Y[:, RING_RATE + 1] ** 2 + Y[:, RING_RATE + 2] ** 2)
+    ball_ke = 0.5 * model.p[P_M_BALL] * np.sum(Y[:, BALLS + 3:BALLS + 6] ** 2, axis=1)
     assert np.ptp(ball_ke) > 20 * 1e-6 * E[0]        # one ball alone swings 50x the bound
     assert np.ptp(ring_ke) > 0.0
 
@@ -88,7 +89,7 @@ def test_low_speed_heavy_load_cage_follows_rolling_kinematics():
     # balls and the cage to rolling speed; slip < 1 % and n_c = 1/2 n_i (1 - D/d_m)
     case = case_6208("operating.inner_speed_rpm=1000.0", "operating.radial_load_n=5000.0",
                      "operating.axial_load_n=0.0", 'simulation.start="rest"')
-    res = simulate(case, None, t_end=0.012, progress_bar=False)
+    res = simulate(case, None, t_end=0.02, progress_bar=False)
     s = res.summary
     D, dm = case.bearing.ball_diameter, case.bearing.pitch_diameter
     theory = 0.5 * 1000.0 * (1 - D / dm)                      # 427.24 r/min, alpha = 0
@@ -138,8 +139,35 @@ def test_drive_power_balances_friction_and_energy():
     Kn = r.model.info["pocket_stiffness_n_m1p5"]
     e_pocket = np.sum(0.4 * Kn * (fn / Kn) ** (5.0 / 3.0), axis=1)      # (2/5) K (d - g)^2.5
     w = r.cage_omega
-    e_cage = 0.5 * p[17] * w[:, 0] ** 2 + 0.5 * p[18] * (w[:, 1] ** 2 + w[:, 2] ** 2)
+    e_cage = 0.5 * p[P_IX_CAGE] * w[:, 0] ** 2 + 0.5 * p[P_IT_CAGE] * (w[:, 1] ** 2 + w[:, 2] ** 2)
     E = np.array([R.mechanical_energy(y, p, r.model.ip) for y in r.Y]) + e_pocket + e_cage
     imbalance = w_in - w_diss - (E - E[0])
     assert w_diss[-1] > 0.2 * w_in[-1] > 0.0
     assert np.max(np.abs(imbalance)) < 2e-3 * w_in[-1]
+
+
+def test_rotating_load_drives_the_ring_orbit_at_shaft_speed():
+    # seed 004 (A5): a 500 N radial load turning with the shaft; the inner ring centre
+    # follows it, whirling at the shaft speed (70 000 r/min) with a small lag
+    case = load_case("geometry/hs-acbb-30mm.toml", ["simulation.sample_interval_s=2e-6"])
+    r = simulate(case, None, t_end=1.5e-3, progress_bar=False)
+    m = r.t > 0.3e-3
+    y, z = r.ring_position[m, 1], r.ring_position[m, 2]
+    F = r.d(R.DG_FEXT, 3)[m]
+    shaft = 70000 * math.pi / 30
+    rate = np.polyfit(r.t[m], np.unwrap(np.arctan2(z, y)), 1)[0]
+    assert rate == pytest.approx(shaft, rel=0.03)
+    lag = np.angle(np.exp(1j * (np.arctan2(F[:, 2], F[:, 1]) - np.arctan2(z, y))))
+    assert np.max(np.abs(lag)) < math.radians(30)
+    assert np.allclose(np.hypot(F[:, 1], F[:, 2]), 500.0)
+
+
+def test_held_dofs_stay_held():
+    case = case_6208('operating.inner_ring_held=["axial", "tilt"]')
+    r = simulate(case, None, t_end=5e-4, progress_bar=False)
+    assert np.all(np.abs(r.ring_tilt) < 1e-30)
+    assert np.allclose(r.ring_position[:, 0], r.ring_position[0, 0], rtol=1e-13, atol=0.0)
+    # held at the axial position of the 550 N thrust alone; the radial load raises the reaction
+    qs = static_solution(case, r.model)
+    assert qs.info["axial_reaction"] > 550.0
+    assert np.ptp(r.ring_position[:, 1]) > 0.0

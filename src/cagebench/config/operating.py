@@ -16,6 +16,8 @@ TRACTION_MODELS = ("four_point", "gupta", "solid", "coulomb", "none")
 RACE_DAMPING = ("none", "hunt-crossley", "linear")
 STARTS = ("equilibrium", "rest")
 HELD_DOFS = ("axial", "tilt")
+TRACTION_KEYS = ("mu_max", "speed_at_max_m_s", "mu_infinity", "a", "b_s_m", "c_s_m", "d",
+                 "slope_s_m", "limit_speed_m_s", "mu_limit", "mu", "regularisation_speed_m_s")
 
 
 # ---------------------------------------------------------------- [operating]
@@ -147,7 +149,7 @@ def _traction(s: Section) -> Traction:
                  v_reg=s.number("regularisation_speed_m_s", 0.1, **pos))
     else:
         c = {}
-    s.finish()
+    s.finish(reserved=TRACTION_KEYS)        # another model's keys may stay after a --set
     return Traction(model, c)
 
 

@@ -11,7 +11,7 @@ import math
 import numpy as np
 
 from . import rhs as R
-from .bodies import (IP_TRACTION, P_D, P_DM, P_KN, P_M_CAGE, P_TRACTION)
+from .bodies import IP_GUIDANCE, IP_TRACTION, P_D, P_DM, P_KN, P_M_CAGE, P_TRACTION
 from .state import ACC_LAND_PV, ACC_POCKET_PV, ACC_RACE_POWER
 
 SETTLE_FRACTION = 0.2
@@ -81,7 +81,6 @@ def summary_metrics(res) -> dict:
     m = t >= t[0] + SETTLE_FRACTION * (t[-1] - t[0])
     tw = t[m]
     p = res.model.p
-    lub = getattr(res.model, "lubricant", None)
     w_i = res.d(R.DG_SPEED_INNER)[m]
     w_o = res.d(R.DG_SPEED_OUTER)[m]
     w_c = res.cage_omega[m, 0]
@@ -93,7 +92,7 @@ def summary_metrics(res) -> dict:
     n_c = float(np.mean(w_c))
     # whirl of the cage centre about the centre of the guiding ring (outer ring: origin)
     cp = res.cage_position[m]
-    if res.model.ip[5] == 1:                     # inner-land guidance
+    if res.model.ip[IP_GUIDANCE] == 1:           # inner-land guidance
         cp = cp - res.ring_position[m]
     whirl_rate, sigma_v = whirl(tw, cp[:, 1], cp[:, 2])
     torque = -res.d(R.DG_TORQUE_INNER)[m] * 1e3    # N mm, drive torque of the inner ring
@@ -135,5 +134,4 @@ def summary_metrics(res) -> dict:
         rejected_steps=res.stats.get("rejected_steps"),
         rhs_evaluations=res.stats.get("rhs_evaluations"),
     )
-    del lub
     return out

@@ -18,10 +18,13 @@ import numpy as np
 
 from . import integrator as I
 from . import programmes as prog
-from .bodies import P_GX, Model, build_model
+from .bodies import IP_KIND, KIND_BEARING, P_GX, Model, build_model
 from .rhs import diag_size, rhs
 from .state import (ANGLES, BALL_SIZE, BALLS, RING, absolute_tolerances, cage_offset,
                     error_weights)
+
+
+INTERRUPTED = -2
 
 
 class SimulationError(RuntimeError):
@@ -99,15 +102,25 @@ def _solve_held_axial(solve, Fa, x_hold, load):
         if gap(hi) > 0.0:
             break
         lo, hi = hi, 2.0 * hi
-    while not math.isfinite(g_lo):
+    for _ in range(60):
+        if math.isfinite(g_lo):
+            break
         mid = 0.5 * (lo + hi)
         g_mid = gap(mid)
         if g_mid > 0.0:
             hi = mid
         else:
             lo, g_lo = mid, g_mid
+    else:
+        raise ConfigError("operating.inner_ring_held", ["axial"],
+                          "loads the axially held ring can carry (no quasi-static equilibrium "
+                          f"found near an axial reaction of {hi:.4g} N)")
     F = brentq(gap, lo, hi, xtol=1e-9 * hi, rtol=1e-12)
     res = solve(F)
+    if abs(res.displacement[0] - x_hold) > 1e-9:
+        raise ConfigError("operating.inner_ring_held", ["axial"],
+                          "loads the axially held ring can carry (the quasi-static solver finds "
+                          f"no equilibrium at the held position; nearest: reaction {F:.4g} N)")
     res.info["axial_reaction"] = F
     return res
 
@@ -176,11 +189,12 @@ def integrate(model: Model, y0, t_end, rtol, atol, dt_sample, *, chunk_steps=200
     """
     n = y0.shape[0]
     y = y0.astype(float).copy()
-    nd = diag_size(model.n_balls) if model.ip[0] == 0 else 1
+    bearing = model.ip[IP_KIND] == KIND_BEARING
+    nd = diag_size(model.n_balls) if bearing else 1
     diag = np.zeros(nd)
     k1 = np.empty(n)
     rhs(0.0, y, k1, model.p, model.ip, model.tab, model.rows, diag)
-    weight = error_weights(model.n_balls, model.n_modes) if model.ip[0] == 0 else np.ones(n)
+    weight = error_weights(model.n_balls, model.n_modes) if bearing else np.ones(n)
     if np.isscalar(atol):
         atol = np.full(n, float(atol))
     st = I.new_stats(0.0, h0, 0)
@@ -192,9 +206,12 @@ def integrate(model: Model, y0, t_end, rtol, atol, dt_sample, *, chunk_steps=200
     h_max = h_max or 0.1 * t_end
     budget = max_steps
     while status == I.RUNNING:
-        status, k = I.dopri_chunk(y, k1, st, t_end, model.p, model.ip, model.tab, model.rows,
-                                  rtol, atol, weight, h_min, h_max, min(chunk_steps, budget),
-                                  dt_sample, ot, oy, od, diag)
+        try:
+            status, k = I.dopri_chunk(y, k1, st, t_end, model.p, model.ip, model.tab, model.rows,
+                                      rtol, atol, weight, h_min, h_max, min(chunk_steps, budget),
+                                      dt_sample, ot, oy, od, diag)
+        except KeyboardInterrupt:          # between chunks: keep what was integrated
+            status, k = INTERRUPTED, 0
         T.append(ot[:k].copy())
         Y.append(oy[:k].copy())
         DG.append(od[:k].copy())
@@ -246,13 +263,16 @@ def simulate(case, out_dir=None, t_end=None, rigid_cage=True, progress_bar=True,
         if bar is not None:
             bar.close()
     stats["elapsed_s"] = time.perf_counter() - wall0
-    stats["status"] = {I.DONE: "done", -1: "max_steps"}.get(status, I.STATUS_TEXT.get(status, str(status)))
+    stats["status"] = {I.DONE: "done", -1: "max_steps", INTERRUPTED: "interrupted"}.get(
+        status, I.STATUS_TEXT.get(status, str(status)))
     stats.update(rtol=rtol_, atol=float(atol or sim.atol), t_end=t_end)
     res = Results(t=t, Y=Y, diag=DG, model=model, stats=stats, start=record, case_name=case.name,
                   y_end=y_end)
     res.summary = summary_metrics(res)
     if out_dir is not None:
         write_results(res, Path(out_dir), case)
+    if status == INTERRUPTED:
+        raise KeyboardInterrupt
     if status not in (I.DONE,):
         what = stats["status"]
         if status == -1:

@@ -57,22 +57,46 @@ class PardisoFactorization(Factorization):
         self._solver = PyPardisoSolver(mtype=mtype)
         self._A = (sp.triu(A, format="csr") if symmetric else sp.csr_matrix(A)).astype(float)
         self._A.sort_indices()
-        self._solver.set_phase(12)
-        self._solver._check_A(self._A)
-        self._solver._call_pardiso(self._A, np.zeros((A.shape[0], 1)))
+        self._solver._check_A(self._A)                 # sets iparm, rejects empty rows
+        self._ia = self._A.indptr.astype(np.int32) + 1  # 1-based, kept for every call
+        self._ja = self._A.indices.astype(np.int32) + 1
         self._alive = True
+        self._call(12, np.zeros((A.shape[0], 1)))      # analysis + numerical factorisation
+
+    def _call(self, phase, b):
+        """One PARDISO call (pypardiso's _call_pardiso without its per-call index copies)."""
+        import ctypes
+
+        s = self._solver
+        b = np.asfortranarray(b, dtype=float)
+        x = np.zeros_like(b)
+        err = ctypes.c_int32(0)
+        i32 = ctypes.POINTER(ctypes.c_int32)
+        f64 = ctypes.POINTER(ctypes.c_double)
+        s._mkl_pardiso(s.pt.ctypes.data_as(ctypes.POINTER(s._pt_type[0])),
+                       ctypes.byref(ctypes.c_int32(1)), ctypes.byref(ctypes.c_int32(1)),
+                       ctypes.byref(ctypes.c_int32(s.mtype)), ctypes.byref(ctypes.c_int32(phase)),
+                       ctypes.byref(ctypes.c_int32(self.shape[0])),
+                       self._A.data.ctypes.data_as(f64), self._ia.ctypes.data_as(i32),
+                       self._ja.ctypes.data_as(i32), s.perm.ctypes.data_as(i32),
+                       ctypes.byref(ctypes.c_int32(b.shape[1])), s.iparm.ctypes.data_as(i32),
+                       ctypes.byref(ctypes.c_int32(0)), b.ctypes.data_as(f64),
+                       x.ctypes.data_as(f64), ctypes.byref(err))
+        if err.value != 0:
+            raise RuntimeError(f"PARDISO phase {phase} failed with error {err.value} "
+                               f"(mtype {s.mtype}, n = {self.shape[0]})")
+        return x
 
     def solve(self, b):
         if not self._alive:
             raise RuntimeError("PARDISO factorisation already freed")
         b = np.asarray(b, dtype=float)
-        self._solver.set_phase(33)
-        x = self._solver._call_pardiso(self._A, np.asfortranarray(b.reshape(b.shape[0], -1)))
-        return x.reshape(b.shape)
+        x = self._call(33, b.reshape(b.shape[0], -1))
+        return np.ascontiguousarray(x).reshape(b.shape)
 
     def free(self):
         if getattr(self, "_alive", False):
-            self._solver.free_memory(everything=True)
+            self._call(-1, np.zeros((self.shape[0], 1)))   # release all internal memory
             self._alive = False
 
     def __del__(self):
@@ -146,49 +170,78 @@ def default_shift(K, M) -> float:
 
 
 def free_modes(K, M, n_modes: int = 32, sigma: float | None = None, rigid_basis=None,
-               backend: str = "auto", method: str = "block", tol: float = 1e-8,
-               rigid_tol: float = 1e-3, block_size: int | None = None):
+               backend: str = "auto", method: str = "eigsh", tol: float | None = None,
+               rigid_tol: float = 1e-3, block_size: int | None = None,
+               factorization: Factorization | None = None):
     """Lowest ``n_modes`` modes of K φ = ω² M φ (free–free: K singular).
 
-    Shift-invert about σ < 0 (``default_shift``) with one factorisation of K − σM.
-    ``method="block"``: block Krylov (Lanczos) subspace of (K − σM)⁻¹M with full
-    M-orthogonalisation and Rayleigh–Ritz, thick-restarted until every wanted pair
-    has ‖Kφ − λMφ‖ ≤ tol·(max(λ, 0.1 λ_k) − σ)‖Mφ‖; its solves go in blocks,
-    ~5× cheaper per vector than one by one. ``method="eigsh"``: ARPACK (k and sigma
-    explicit, OPinv from the same factorisation). The rigid modes, if given, seed
-    the subspace. Returns (freqs_hz ascending, Phi (n_dof, n_modes) M-normalised,
-    n_rigid); a mode counts as rigid if f < rigid_tol·f_max AND it lies in the
-    rigid subspace (M-projection ≥ 1 − 1e-6).
+    ``n_modes`` counts the rigid modes (ask 38 for 32 flexible ones). Shift-invert about
+    σ < 0 (``default_shift``) with one factorisation of K − σM (or the caller's
+    ``factorization`` of exactly K − σM, which is then not freed).
+    ``method="relief"``: the flexible modes of :class:`FreeBody` (one factorisation
+    of K on a determinate support, no shift) with the 6 rigid modes prepended
+    (frequency 0, n_rigid = 6; needs ``rigid_basis``).
+    ``method="eigsh"`` (default): ARPACK, k and sigma explicit, OPinv from the
+    factorisation, ncv = k + max(12, k/3) (fewest solves, ~2 per mode), ``tol`` 1e-8;
+    the returned eigenvalues are Rayleigh quotients of the vectors, accurate to ~1e-12.
+    ``method="block"`` (default tol 1e-8):
+    block Krylov subspace of (K − σM)⁻¹M, full M-orthogonalisation, Rayleigh–Ritz,
+    thick restarts until ‖Kφ − λMφ‖ ≤ tol·(max(λ, 0.1 λ_k) − σ)‖Mφ‖, rigid modes
+    (if given) seeding the subspace; its solves go in blocks. Returns (freqs_hz
+    ascending, Phi (n_dof, n_modes) M-normalised, n_rigid); a mode is rigid if
+    f < rigid_tol·f_max AND it lies in the rigid subspace (M-projection ≥ 1 − 1e-6).
     """
     from cagebench.config import ConfigError
 
     n = K.shape[0]
     if not 0 < n_modes < n - 1:
         raise ConfigError("n_modes", n_modes, f"1 .. {n - 2}")
-    if method not in ("block", "eigsh"):
-        raise ConfigError("fe.eigen_method", method, "block or eigsh")
+    if method not in ("block", "eigsh", "relief"):
+        raise ConfigError("fe.eigen_method", method, "eigsh, block or relief")
+    if method == "relief":
+        if rigid_basis is None:
+            raise ConfigError("rigid_basis", None, "the rigid-body modes (method relief)")
+        with FreeBody(K, M, rigid_basis, backend=backend) as body:
+            f_flex, Phi_flex = body.modes(n_modes - 6, tol=tol or 1e-8)
+            R = body.R
+            L = np.linalg.cholesky(body.G_rigid)              # M-orthonormal rigid modes
+            Phi_r = np.linalg.solve(L, R.T).T
+        freqs = np.concatenate([np.zeros(6), f_flex])
+        return freqs, np.hstack([Phi_r, Phi_flex]), 6
     K, M = sp.csr_matrix(K), sp.csr_matrix(M)
     if sigma is None:
         sigma = default_shift(K, M)
+    if tol is None:
+        tol = 1e-8
     if not np.isfinite(sigma) or sigma >= 0:
         raise ValueError(f"free_modes: shift sigma must be finite and negative, got {sigma}")
     t0 = time.perf_counter()
-    with factorize(K - sigma * M, backend=backend, symmetric=True,
-                   positive_definite=True) as fac:
+    own = factorization is None
+    fac = factorize(K - sigma * M, backend=backend, symmetric=True,
+                    positive_definite=True) if own else factorization
+    try:
         if method == "block":
             lam, Phi = _block_shift_invert(K, M, fac, n_modes, sigma, tol, rigid_basis,
                                            block_size)
         else:
             try:
-                lam, Phi = spla.eigsh(K, k=n_modes, M=M, sigma=sigma, which="LM",
-                                      OPinv=fac.as_linear_operator(), tol=tol * 1e-2)
+                ncv = min(n - 1, n_modes + max(12, n_modes // 3))
+                lam, Phi = spla.eigsh(K, k=n_modes, M=M, sigma=sigma, which="LM", ncv=ncv,
+                                      OPinv=fac.as_linear_operator(), tol=tol)
             except spla.ArpackError as err:
                 raise RuntimeError(f"free_modes: eigsh failed for k={n_modes}, sigma="
                                    f"{sigma:.3e} after {time.perf_counter() - t0:.1f} s: "
                                    f"{err}") from err
+    finally:
+        if own:
+            fac.free()
     order = np.argsort(lam)
     lam, Phi = lam[order], Phi[:, order]
     Phi = Phi / np.sqrt(np.einsum("ik,ik->k", Phi, M @ Phi))      # exact M-normalisation
+    # Rayleigh quotients: error quadratic in the vectors' (solve-limited) error
+    lam = np.einsum("ik,ik->k", Phi, K @ Phi)
+    order = np.argsort(lam)
+    lam, Phi = lam[order], Phi[:, order]
     freqs = np.sqrt(np.clip(lam, 0.0, None)) / (2 * np.pi)
     return freqs, Phi, count_rigid_modes(freqs, Phi, M, rigid_basis, rigid_tol)
 
@@ -272,26 +325,75 @@ def determinate_supports(rigid_modes) -> np.ndarray:
     return np.sort(piv[: R.shape[1]])
 
 
+class FreeBody:
+    """A free elastic body with one factorisation for all its static and modal solves.
+
+    K is factored once on a statically determinate support (``determinate_supports``).
+    ``static(f)`` is the inertia-relief response (K u = f − M R a, Rᵀ M u = 0) of a
+    load or a block of loads; ``modes(n)`` the n lowest flexible free–free modes,
+    from ARPACK on the relieved flexibility G M (self-adjoint in the M inner product,
+    eigenvalues 1/ω², the rigid modes in its null space), with G from the same
+    factorisation. Use as a context manager or call ``free()``.
+    """
+
+    def __init__(self, K, M, rigid_modes, backend: str = "auto"):
+        self.K, self.M = sp.csr_matrix(K), sp.csr_matrix(M)
+        self.R = np.asarray(rigid_modes, dtype=float)
+        self.MR = self.M @ self.R
+        self.G_rigid = self.R.T @ self.MR
+        self.fixed = determinate_supports(self.R)
+        self.free_dofs = np.setdiff1d(np.arange(self.K.shape[0]), self.fixed)
+        Kf = self.K[self.free_dofs][:, self.free_dofs]
+        self._fac = factorize(Kf, backend=backend, symmetric=True, positive_definite=True)
+
+    def relieve(self, f):
+        """(f − M R a, a): the load balanced by the rigid-body acceleration a."""
+        F = np.asarray(f, dtype=float)
+        a = np.linalg.solve(self.G_rigid, self.R.T @ F)
+        return F - self.MR @ a, a
+
+    def _flexibility(self, f_relieved):
+        u = np.zeros_like(f_relieved)
+        u[self.free_dofs] = self._fac.solve(f_relieved[self.free_dofs])
+        return u - self.R @ np.linalg.solve(self.G_rigid, self.MR.T @ u)
+
+    def static(self, f):
+        """Inertia-relief displacement(s), M-orthogonal to the rigid modes."""
+        return self._flexibility(self.relieve(f)[0])
+
+    def modes(self, n_flexible: int, tol: float = 1e-8):
+        """(freqs_hz, Phi) of the n lowest flexible modes, M-normalised, ascending."""
+        n = self.K.shape[0]
+        op = spla.LinearOperator((n, n), dtype=float,
+                                 matvec=lambda x: self._flexibility(self.relieve(x)[0]))
+        ncv = min(n - 7, n_flexible + max(12, n_flexible // 3))
+        rng = np.random.default_rng(7)
+        v0 = self.static(self.M @ rng.standard_normal(n))       # start in the flexible space
+        lam, Phi = spla.eigsh(self.K, k=n_flexible, M=self.M, sigma=0.0, which="LM",
+                              OPinv=op, ncv=ncv, tol=tol, v0=v0)
+        Phi = Phi / np.sqrt(np.einsum("ik,ik->k", Phi, self.M @ Phi))
+        lam = np.einsum("ik,ik->k", Phi, self.K @ Phi)               # Rayleigh quotients
+        order = np.argsort(lam)
+        return np.sqrt(np.clip(lam[order], 0, None)) / (2 * np.pi), Phi[:, order]
+
+    def free(self):
+        self._fac.free()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.free()
+
+
 def inertia_relief_solve(K, M, f, rigid_modes, backend: str = "auto"):
     """Static response of a free body: u with K u = f − M R a, Rᵀ M u = 0.
 
     The load is made self-equilibrated by the rigid-body acceleration a
     (inertia relief, a = (RᵀMR)⁻¹ Rᵀ f), then solved on a statically determinate
-    support (reactions vanish) and M-orthogonalised to the rigid modes.
-    Returns (u, a); f may be a block (n_dof, k).
+    support (reactions vanish) and M-orthogonalised to the rigid modes (one-shot
+    :class:`FreeBody`). Returns (u, a); f may be a block (n_dof, k).
     """
-    R = np.asarray(rigid_modes)
-    MR = M @ R
-    G = R.T @ MR
-    F = np.asarray(f, dtype=float)
-    a = np.linalg.solve(G, R.T @ F)
-    f_relieved = F - MR @ a
-    fixed = determinate_supports(R)
-    free = np.setdiff1d(np.arange(K.shape[0]), fixed)
-    K = sp.csr_matrix(K)
-    with factorize(K[free][:, free], backend=backend, symmetric=True,
-                   positive_definite=True) as fac:
-        u = np.zeros_like(f_relieved)
-        u[free] = fac.solve(f_relieved[free])
-    u -= R @ np.linalg.solve(G, MR.T @ u)
-    return u, a
+    with FreeBody(K, M, rigid_modes, backend=backend) as body:
+        f_relieved, a = body.relieve(f)
+        return body._flexibility(f_relieved), a

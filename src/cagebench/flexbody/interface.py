@@ -27,7 +27,7 @@ import scipy.sparse as sp
 DIRECTIONS = ("+circumferential", "-circumferential", "+axial", "-axial", "+radial", "-radial")
 ALIASES = {"+c": 0, "-c": 1, "+a": 2, "-a": 3, "+r": 4, "-r": 5,
            "+z": 0, "-z": 1, "+x": 2, "-x": 3, "+y": 4, "-y": 5}
-CONE_DEG = 30.0
+CONE_DEG = 20.0
 
 
 def direction_index(name: str) -> int:
@@ -66,11 +66,9 @@ def fit_sphere(points) -> tuple[np.ndarray, float]:
 
 
 def pocket_groups(femesh) -> list[str]:
-    """Names pocket_01, pocket_02, ... present in the mesh, in order."""
-    names = sorted(k for k in femesh.facet_groups if k.startswith("pocket_"))
-    if not names:
-        raise ValueError("mesh has no pocket_jj surface groups: cannot build pocket interfaces")
-    return names
+    """Names pocket_01, pocket_02, ... present in the mesh, in order (may be none: a body
+    without pockets has no interfaces, only modes and the centrifugal mode)."""
+    return sorted(k for k in femesh.facet_groups if k.startswith("pocket_"))
 
 
 def facet_quadrature(mesh, facets, intorder: int = 4):
@@ -156,8 +154,10 @@ def pocket_interfaces(femesh, basis, cone_deg: float = CONE_DEG, intorder: int =
         frames.append(pocket_frame(centre))
         dirs.append(D)
     Z = len(names)
-    return {"W": sp.hstack(cols, format="csc"), "centres": np.array(centres),
-            "radii": np.array(radii), "frames": np.array(frames), "directions": np.array(dirs),
+    W = sp.hstack(cols, format="csc") if cols else sp.csc_matrix((n_dof, 0))
+    return {"W": W, "centres": np.array(centres).reshape(Z, 3),
+            "radii": np.array(radii), "frames": np.array(frames).reshape(Z, 3, 3),
+            "directions": np.array(dirs).reshape(Z, 6, 3),
             "patch_area": np.array(areas).reshape(Z, 6),
             "patch_half_angle_deg": np.array(angles).reshape(Z, 6), "names": names}
 

@@ -65,6 +65,10 @@ def block_krylov_modes(model, start, n_modes: int = N_MODES, tol: float = MODE_T
     """
     K, M, solver = model.K, model.M, model.solver
     block = block or n_modes + 6
+    if start.shape[1] < block:                       # too few start vectors: add smooth random ones
+        rng = np.random.default_rng(0)
+        extra = solver.solve(M @ rng.standard_normal((K.shape[0], block - start.shape[1])))
+        start = np.hstack([start, extra])
     Q0 = _m_orthonormalise_against(start, None, None, M)
     cap = Q0.shape[1] + max_blocks * block
     Q, MQ, KQ = (np.empty((K.shape[0], cap)) for _ in range(3))   # filled column-wise
@@ -140,7 +144,7 @@ def stress_shapes(model, Psi, E=None, block: int = 16) -> np.ndarray:
 def pocket_maps(model, Psi):
     """Φ_p = Wᵀ Ψ (Z, 6, n) and pocket-centre displacement (Z, 3, n) [axial, radial, circ]."""
     Z = len(model.interfaces["names"])
-    P = np.asarray(model.interfaces["W"].T @ Psi).reshape(Z, 6, -1)
+    P = np.asarray(model.interfaces["W"].T @ Psi).reshape(Z, 6, Psi.shape[1])
     centre = 0.5 * np.stack([P[:, 2] - P[:, 3], P[:, 4] - P[:, 5], P[:, 0] - P[:, 1]], axis=1)
     return P, centre
 

@@ -1,0 +1,159 @@
+"""The reduced body of the real 6208 improved crown cage (coarse mesh), its files, CLI and renders.
+
+Outside references: the full FE model's inertia-relieved static solution (an
+independent solve of the full system, not the reduced one) for the centrifugal load at
+the seed's cage speed (CASES.md A1: 11 108 r/min at 26 000 r/min inner) and for a ball
+load on one pocket in each of the six directions; seed 002's lowest flexible mode
+(745 Hz, Adams/ANSYS) as a plausibility band only.
+"""
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cagebench.cli import main
+from cagebench.config import load_case
+from cagebench.flexbody import samples
+from cagebench.flexbody.body import REGION_NAMES
+from cagebench.flexbody.interface import DIRECTIONS
+from cagebench.flexbody.io import LAYOUT, read_flexbody, write_flexbody, write_modes_vtu
+from cagebench.flexbody.pipeline import full_model_of_case, surface_regions
+from cagebench.flexbody.reduction import reduce
+from cagebench.flexbody.static import RPM, compare, patch_loads
+
+ROOT = Path(__file__).resolve().parents[1]
+IMPROVED = ROOT / "geometry" / "6208-crown-improved.toml"
+COARSE = ["mesh.size_mm=3.0", "mesh.refine_size_mm=1.5"]
+
+
+@pytest.fixture(scope="module")
+def cage(tmp_path_factory):
+    from cagebench.mesh import mesh_case
+
+    case = load_case(IMPROVED, COARSE)
+    mesh_dir = tmp_path_factory.mktemp("mesh")
+    mesh_case(case, out_dir=mesh_dir, progress=False)
+    model, geometry, _ = full_model_of_case(case, mesh_dir)
+    regions = surface_regions(geometry, model.basis.mesh.doflocs.T, model.surface)
+    body = reduce(model, n_modes=26, surface_regions=regions, temperature_c=25.0)
+    return case, mesh_dir, model, body
+
+
+def test_cage_modes_plausible(cage):
+    case, _, model, body = cage
+    f = body.normal_mode_frequencies_hz
+    assert len(f) == 26 and np.all(np.diff(f) >= 0)
+    assert 600 < f[0] < 900                          # seed 002: 745 Hz (different CAD)
+    assert body.n_pockets == 11 and body.n_coordinates > 26 + 11 * 6 - 2
+    info = json.loads((cage[1] / "mesh.json").read_text())             # mesher: CAD volume × ρ
+    assert body.mass * 1e3 == pytest.approx(info["mass_g"], rel=0.01)
+    assert set(np.unique(body.surface_regions)) == {1, 2, 3, 4, 5}
+
+
+def test_centrifugal_reduced_matches_full(cage):
+    _, _, model, body = cage
+    c = compare(model, body, omega=11108 * RPM)
+    assert c["von_mises_rel_diff"] < 0.03
+    assert c["pocket_displacement_rel_diff"] < 0.02
+    assert 5 < c["full_von_mises_max_mpa"] < 200
+
+
+@pytest.mark.parametrize("k", range(6), ids=DIRECTIONS)
+def test_pocket_load_reduced_matches_full(cage, k):
+    _, _, model, body = cage
+    c = compare(model, body, loads=patch_loads(11, [(1, k, 50.0)]))
+    assert c["von_mises_rel_diff"] < 0.05
+    assert c["pocket_displacement_rel_diff"] < 0.02
+    # the loaded patch moves along the load
+    assert c["full_pocket_displacement_um"][0][k] > 0
+
+
+def test_flexbody_h5_roundtrip(cage, tmp_path):
+    case, _, _, body = cage
+    path = write_flexbody(body, tmp_path / "flexbody.h5", material=case.materials.cage)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["flexbody.h5"]          # no temp left
+    back = read_flexbody(path)
+    for name in LAYOUT:
+        np.testing.assert_array_equal(getattr(back, name), getattr(body, name), err_msg=name)
+    assert back.youngs_modulus == body.youngs_modulus and back.mesh_hash == body.mesh_hash
+    import h5py
+
+    with h5py.File(path) as h5:
+        assert h5.attrs["format"] == "cagebench-flexbody"
+        assert h5["basis/stress_shapes"].dtype == np.float32
+        assert h5["modal/residual_pocket_flexibility"].shape == (66, 66)
+        assert json.loads(h5.attrs["region_names"])["1"] == REGION_NAMES[1]
+        np.testing.assert_allclose(h5.attrs["youngs_modulus_table"], [[25, 6e9], [80, 5e9]])
+
+
+def test_modes_vtu_and_render(cage, tmp_path):
+    import meshio
+    from PIL import Image
+
+    from cagebench.flexbody.render import render_modes
+
+    _, _, _, body = cage
+    vtu = write_modes_vtu(body, tmp_path / "modes.vtu", n_modes=6)
+    m = meshio.read(vtu)
+    assert m.cells[0].type == "tetra10" and m.point_data["mode_001"].shape == (len(body.nodes), 3)
+    png = render_modes(body, tmp_path / "modes.png")
+    img = np.asarray(Image.open(png).convert("RGB")).astype(int)
+    h, w, _ = img.shape
+    for r in range(2):
+        for c in range(3):
+            panel = img[r * h // 2:(r + 1) * h // 2, c * w // 3:(c + 1) * w // 3]
+            coloured = (np.abs(panel - 255).sum(axis=2) > 60).mean()
+            assert 0.05 < coloured < 0.8, (r, c)          # the cage is there, not a blank or a blob
+            assert panel.reshape(-1, 3).std(axis=0).max() > 20
+
+
+# ----------------------------------------------------------------- CLI on a small stand-in mesh
+@pytest.fixture(scope="module")
+def standin(tmp_path_factory):
+    d = tmp_path_factory.mktemp("standin")
+    samples.pocketed_ring(d / "cage.msh", size=2.0)
+    return d
+
+
+def test_cli_modes_and_temperature(standin, tmp_path):
+    out25, out80 = tmp_path / "t25", tmp_path / "t80"
+    assert main(["modes", str(IMPROVED), "--mesh", str(standin), "--out", str(out25), "--modes", "6",
+                 "--no-progress"]) == 0
+    assert main(["modes", str(IMPROVED), "--mesh", str(standin), "--out", str(out80), "--modes", "6",
+                 "--temperature-c", "80", "--no-progress"]) == 0
+    j25 = json.loads((out25 / "modes.json").read_text())
+    j80 = json.loads((out80 / "modes.json").read_text())
+    for key in ("frequencies_hz", "n_dof", "elapsed_s", "peak_rss_mb"):
+        assert key in j25
+    assert len(j25["frequencies_hz"]) == 6 and j25["temperature_c"] == 25.0
+    np.testing.assert_allclose(j80["frequencies_hz"], np.array(j25["frequencies_hz"]) * np.sqrt(5 / 6),
+                               rtol=1e-6)
+    assert {p.name for p in out25.iterdir()} >= {"flexbody.h5", "modes.vtu", "modes.json"}
+
+
+def test_cli_static(standin, tmp_path):
+    out = tmp_path / "static"
+    assert main(["static", str(IMPROVED), "--mesh", str(standin), "--speed-rpm", "11108",
+                 "--pocket-load", "2,-axial,40", "--out", str(out), "--modes", "6",
+                 "--no-progress"]) == 0
+    j = json.loads((out / "static.json").read_text())
+    assert j["full_von_mises_max_mpa"] > 0
+    assert abs(j["reduced_von_mises_max_mpa"] / j["full_von_mises_max_mpa"] - 1) < 0.03
+    assert len(j["full_pocket_displacement_um"]) == 5 and (out / "static.vtu").is_file()
+
+
+@pytest.mark.parametrize("argv", [
+    ["static", str(IMPROVED), "--speed-rpm", "1000", "--pocket-load", "12,+radial,5", "--out", "x"],
+    ["static", str(IMPROVED), "--speed-rpm", "1000", "--pocket-load", "1,sideways,5", "--out", "x"],
+    ["static", str(IMPROVED), "--speed-rpm", "-5", "--out", "x"],
+    ["modes", str(IMPROVED), "--temperature-c", "200", "--out", "x"],
+    ["modes", str(IMPROVED), "--modes", "0", "--out", "x"],
+    ["modes", str(IMPROVED), "--mesh", "/nonexistent", "--out", "x"],
+])
+def test_cli_bad_input_exits_2(argv, tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    assert main(argv) == 2
+    assert "config error" in capsys.readouterr().err
