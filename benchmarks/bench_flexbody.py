@@ -20,6 +20,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -30,6 +32,9 @@ def main(argv=None) -> int:
     ap.add_argument("--refine", type=float, default=None, help="refine size, mm (default: size/2)")
     ap.add_argument("--out", default=str(ROOT / "benchmarks" / "out" / "flexbody"))
     ap.add_argument("--cache", default=None, help="mesh cache directory (default: the mesher's)")
+    ap.add_argument("--static", action="store_true",
+                    help="instead: full vs reduced static check (centrifugal at 11 108 r/min and "
+                         "50 N on pocket 1 in each direction) at this mesh")
     args = ap.parse_args(argv)
     threads = os.environ.get("THREADS", "2")
     for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
@@ -48,6 +53,8 @@ def main(argv=None) -> int:
     mesh = mesh_case(case, cache_dir=args.cache, progress=False)
     t_mesh = time.perf_counter() - t0
     rss_mesh = peak_rss_mb()
+    if args.static:
+        return static_check(case, mesh)
     t1 = time.perf_counter()
     body, summary = build_flexbody(case, args.out, mesh_dir=mesh.directory, progress=False)
     wall = time.perf_counter() - t1
@@ -61,6 +68,33 @@ def main(argv=None) -> int:
               "first_frequencies_hz": [round(f, 1) for f in summary["frequencies_hz"][:6]]}
     result["pass_60s_4gib"] = wall <= 60 and result["peak_rss_mb"] <= 4096
     print(json.dumps(result, indent=1))
+    return 0
+
+
+def static_check(case, mesh) -> int:
+    """Full vs reduced peak von Mises and pocket displacement, 7 load cases."""
+    from cagebench.flexbody.interface import DIRECTIONS
+    from cagebench.flexbody.pipeline import full_model_of_case, peak_rss_mb, surface_regions
+    from cagebench.flexbody.reduction import reduce
+    from cagebench.flexbody.static import RPM, compare, patch_loads
+
+    t0 = time.perf_counter()
+    model, geometry, _ = full_model_of_case(case, mesh.directory)
+    body = reduce(model, surface_regions=surface_regions(geometry, model.basis.mesh.doflocs.T, model.surface))
+    cases = [("centrifugal 11108 r/min", 11108 * RPM, None)]
+    cases += [(f"pocket 1 {d} 50 N", 0.0, patch_loads(body.n_pockets, [(1, k, 50.0)]))
+              for k, d in enumerate(DIRECTIONS)]
+    rows = []
+    for name, omega, loads in cases:
+        c = compare(model, body, omega, loads)
+        rows.append({"case": name, "full_mpa": round(c["full_von_mises_max_mpa"], 3),
+                     "reduced_mpa": round(c["reduced_von_mises_max_mpa"], 3),
+                     "vm_rel_diff": c["von_mises_rel_diff"], "where": c["full_von_mises_max_region"],
+                     "pocket_disp_rel_diff": c["pocket_displacement_rel_diff"],
+                     "loaded_patch_um": None if loads is None else round(
+                         float(np.max(np.abs(c["full_pocket_displacement_um"]))), 2)})
+    print(json.dumps({"n_dof": model.n_dof, "rows": rows, "elapsed_s": round(time.perf_counter() - t0, 1),
+                      "peak_rss_mb": round(peak_rss_mb(), 1)}, indent=1))
     return 0
 
 

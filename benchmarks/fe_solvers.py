@@ -48,7 +48,7 @@ def main(argv=None):
     ap.add_argument("--backend", default="pardiso", choices=["pardiso", "pardiso-indef", "superlu"])
     ap.add_argument("--modes", type=int, default=32)
     ap.add_argument("--rhs", type=int, default=70)
-    ap.add_argument("--method", default="block", choices=["block", "eigsh", "none"])
+    ap.add_argument("--method", default="block", choices=["block", "eigsh", "relief", "none"])
     args = ap.parse_args(argv)
     out = {"size_mm": args.size, "backend": args.backend}
     clock = time.perf_counter
@@ -71,6 +71,34 @@ def main(argv=None):
     out["centrifugal_s"] = clock() - t
     out.update(n_dof=K.shape[0], n_elements=fm.n_elements, nnz_K=K.nnz)
 
+    if args.method == "relief":       # the flexbody pipeline: one factorisation for all
+        R = assembly.rigid_body_modes(b)
+        base = _rss_mib()
+        _reset_peak()
+        t = clock()
+        body = solvers.FreeBody(K, M, R, backend="pardiso" if args.backend.startswith(
+            "pardiso") else "superlu")
+        out["factor_s"] = clock() - t
+        out["factor_peak_mib"] = _peak_mib() - base
+        B = np.random.default_rng(0).standard_normal((K.shape[0], args.rhs))
+        t = clock()
+        body.static(B)
+        out[f"static_{args.rhs}rhs_s"] = clock() - t
+        t = clock()
+        freqs, Phi = body.modes(args.modes)
+        out["modes_s"] = clock() - t
+        out["first_flexible_hz"] = float(freqs[0])
+        out["modes_peak_mib"] = _peak_mib() - base
+        body.free()
+        t = clock()
+        S = stress.stress_recovery_operator(b, E, nu)
+        out["stress_operator_s"] = clock() - t
+        out["stress_operator_nnz"] = S.nnz
+        out["process_peak_mib"] = _peak_mib()
+        with open("/proc/loadavg") as fh:
+            out["loadavg"] = fh.read().split()[0]
+        print(json.dumps(out, indent=1))
+        return
     sigma = solvers.default_shift(K, M)
     A = (K - sigma * M).tocsr()
     backend = "pardiso" if args.backend.startswith("pardiso") else "superlu"

@@ -25,7 +25,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "geometry" / "6208-crown-improved.toml"
 CAGE_RPM = 11108.0
-SIZES = (2.0, 1.5, 1.0, 0.7)
+SIZES = (2.0, 1.5, 1.0, 0.8)   # 0.8 mm: 0.56 M DOF, 8 GB; finer does not fit beside other jobs
 
 
 def one(size: float, cache: Path) -> dict:
@@ -49,7 +49,7 @@ def one(size: float, cache: Path) -> dict:
     t1 = time.perf_counter()
     model = assemble_full_model(femesh, mat.youngs_modulus_ref, mat.poisson_ratio(), mat.density)
     u = model.solver.solve((CAGE_RPM * RPM) ** 2 * model.centrifugal)
-    freqs, _, info = block_krylov_modes(model, u[:, None], n_modes=10, block=16)
+    freqs, _, info, _ = block_krylov_modes(model, u[:, None], n_modes=10, block=16)
     vm = von_mises(nodal_stress(model.basis, u, model.E, model.nu))
     i = int(np.argmax(vm))
     region = res.geometry.classify_region(1e3 * model.basis.mesh.doflocs[:, i][None])[0]
@@ -94,8 +94,23 @@ def write_doc(rows, chosen, path: Path, load: str):
                      f"{r['peak_rss_mb']:.0f} |")
     lines += ["", f"**Production mesh: size {chosen['size_mm']:g} mm, refine {chosen['refine_size_mm']:g} mm** "
               "(the coarsest within 1 % on all ten frequencies and 3 % on the peak stress of the finest).",
-              "", f"Measured on 2 shared cores ({load}); times are noisy.", ""]
+              "",
+              "The peak sits at a pocket bottom, on the edge where the pocket sphere meets the bore "
+              "(x ≈ −4.0 mm, r ≈ 28 mm; which of the 11 equivalent pockets wins changes with the mesh). "
+              "It converges monotonically (differences between successive meshes shrink by about 3×), "
+              "so the finest value is within about 0.5 % of the mesh-converged one. "
+              "The frequencies converge from above, as a conforming FE model must.",
+              "", f"Measured on 2 shared cores ({load}); times are noisy, solve = assembly, one "
+              "Cholesky factor, 10 modes and the centrifugal solve.", ""]
     path.write_text("\n".join(lines))
+
+
+def _load_rows(paths):
+    rows = []
+    for p in paths:
+        d = json.loads(Path(p).read_text())
+        rows += d["rows"] if "rows" in d else [d]
+    return rows
 
 
 def main(argv=None):
@@ -105,12 +120,14 @@ def main(argv=None):
     ap.add_argument("--cache", default=str(ROOT / "meshes"), help="mesh cache directory")
     ap.add_argument("--json", default=str(ROOT / "benchmarks" / "mesh_study.json"))
     ap.add_argument("--no-doc", action="store_true")
+    ap.add_argument("--rows", nargs="+", default=None, metavar="JSON",
+                    help="build the table from saved --one outputs / a previous --json instead of running")
     args = ap.parse_args(argv)
     if args.one is not None:
         print(json.dumps(one(args.one, Path(args.cache))))
         return 0
-    rows = []
-    for size in args.sizes:
+    rows = [] if args.rows is None else _load_rows(args.rows)
+    for size in (args.sizes if args.rows is None else ()):
         out = subprocess.run([sys.executable, __file__, "--one", str(size), "--cache", args.cache],
                              capture_output=True, text=True, check=True)
         rows.append(json.loads(out.stdout.strip().splitlines()[-1]))

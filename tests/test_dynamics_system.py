@@ -12,7 +12,8 @@ import pytest
 from cagebench.config import load_case
 from cagebench.dynamics import integrator as I
 from cagebench.dynamics import rhs as R
-from cagebench.dynamics.bodies import (IP_CAGE_ON, IP_RING_FREE, P_IT_CAGE, P_IX_CAGE, P_M_BALL,
+from cagebench.dynamics.bodies import (IP_CAGE_ON, IP_RING_FREE, P_IT_CAGE, P_IX_CAGE, P_KN, P_M_BALL,
+                                       P_ROW_SIGN,
                                        P_M_RING, build_model)
 from cagebench.dynamics.results import read_run
 from cagebench.dynamics.run import (SimulationError, initial_state, integrate, simulate,
@@ -171,3 +172,70 @@ def test_held_dofs_stay_held():
     qs = static_solution(case, r.model)
     assert qs.info["axial_reaction"] > 550.0
     assert np.ptp(r.ring_position[:, 1]) > 0.0
+
+
+def test_cmg_steady_cage_speed_matches_seed_001():
+    # seed 001 (CASES.md A3): B7005C at 9500 r/min, preload 110 N, 30 C -> cage 3942.9 r/min
+    r = simulate(load_case("geometry/cmg-b7005c-pair.toml"), None, t_end=0.01, progress_bar=False)
+    assert r.summary["cage_speed_rpm_mean"] == pytest.approx(3942.9, rel=0.01)
+
+
+def test_pocket_positions_follow_the_cage_pose():
+    # rigid cage: P_j = c + R (0, r_p cos th_j, r_p sin th_j), R = R(beta) R_x(phi); compare
+    # with scipy's rotation (small tilts: agreement to second order) and V_j = v + w x (P - c)
+    from scipy.spatial.transform import Rotation
+
+    case = case_6208()
+    model = build_model(case)
+    Z = model.n_balls
+    c0 = BALLS + BALL_SIZE * Z
+    y = np.zeros(model.size)
+    beta = np.array([0.0, 2e-4, -3e-4])
+    y[c0:c0 + 3] = 1e-5, -4e-5, 2e-5
+    y[c0 + 3:c0 + 6] = 1.234, beta[1], beta[2]
+    y[c0 + 6:c0 + 9] = 0.01, 0.02, -0.03
+    w = np.array([1100.0, 3.0, -2.0])
+    y[c0 + 9:c0 + 12] = w
+    P, V = np.empty((Z, 3)), np.empty((Z, 3))
+    R.pocket_positions(y, model.p, model.ip, c0, P, V)
+    rot = Rotation.from_rotvec(beta) * Rotation.from_rotvec([1.234, 0.0, 0.0])
+    rp = 0.5 * case.bearing.pitch_diameter
+    th = 2 * np.pi * np.arange(Z) / Z
+    ref = y[c0:c0 + 3] + rot.apply(np.stack([np.zeros(Z), rp * np.cos(th), rp * np.sin(th)], 1))
+    assert np.allclose(P, ref, atol=rp * 1e-7)                  # |beta|^2 ~ 1e-7
+    assert np.allclose(V, y[c0 + 6:c0 + 9] + np.cross(w, P - y[c0:c0 + 3]), rtol=1e-12)
+
+
+def test_nonfinite_physics_stops_with_a_clear_error(tmp_path):
+    # a ball-pocket stiffness of inf makes the first pocket contact non-finite: the run must
+    # stop there (not carry NaN on), name the failure and the time, and keep run.h5
+    case = case_6208()
+    model = build_model(case)
+    model.p[P_KN] = math.inf
+    with pytest.raises(SimulationError) as e:
+        simulate(case, tmp_path, t_end=2e-3, progress_bar=False, model=model)
+    assert "step size underflow" in str(e.value) or "non-finite" in str(e.value)
+    assert 0.0 < e.value.t_reached < 2e-3
+    run = read_run(tmp_path / "run.h5")
+    assert np.all(np.isfinite(run["state"]))
+    assert run["time"][-1] <= e.value.t_reached
+
+
+def test_preloaded_pair_shares_the_preload():
+    # back-to-back pair (A2), rigid preload 40 N, no external load, at rest: each row's balls
+    # carry Q = Fp / (Z sin alpha) (axial balance of one row) and the shaft is balanced
+    case = load_case("geometry/space-shafting-acbb-pair.toml",
+                     ["operating.radial_load_n=0.0", "operating.inner_speed_rpm=0.0"])
+    model = build_model(case)
+    assert model.n_rows == 2 and model.p[P_ROW_SIGN] == -model.p[P_ROW_SIGN + 1]
+    y0, _ = initial_state(case, model)
+    diag = np.zeros(R.diag_size(model.n_balls, 2))
+    dy = np.zeros_like(y0)
+    R.rhs(0.0, y0, dy, model.p, model.ip, model.tab, model.rows, diag)
+    k = R.DG_GLOBAL + R.DG_BALL_SIZE * np.arange(2 * model.n_balls)
+    Q, alpha = diag[k + R.DG_QI], diag[k + R.DG_ALPHA_I]
+    Z = model.n_balls
+    assert np.allclose(Q * np.sin(alpha) * Z, 40.0, rtol=1e-6)
+    assert np.all(alpha > math.radians(15.0))                  # the preload raises alpha above 15
+    shaft_acc = dy[RING_RATE:RING_RATE + 3] * model.p[P_M_RING]
+    assert np.all(np.abs(shaft_acc) < 1e-6 * 40.0)

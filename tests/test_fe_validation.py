@@ -65,6 +65,12 @@ def test_curved_sphere_volume_area_and_jacobians(sphere):
     from skfem import ElementTetP2, FacetBasis
     fb = FacetBasis(mesh, ElementTetP2(), facets=sphere.facet_groups[name], intorder=4)
     assert fb.dx.sum() == pytest.approx(4 * np.pi, rel=1e-3)
+    # uniform pressure on the closed surface: no net force, and (divergence theorem,
+    # x is exact in the isoparametric space) Σ f·x = −p ∮ n·x dA = −3 p V
+    b = assembly.elastic_basis(sphere)
+    f = assembly.surface_load(sphere, b, name, pressure=2.0).reshape(-1, 3)
+    assert np.abs(f.sum(axis=0)).max() < 1e-12
+    assert np.sum(f * mesh.p.T) == pytest.approx(-3 * 2.0 * vol, rel=1e-10)
 
 
 def test_wrong_tet10_ordering_is_detected(monkeypatch):
@@ -76,6 +82,16 @@ def test_wrong_tet10_ordering_is_detected(monkeypatch):
     except ValueError:      # inverted Jacobians are also a detection
         return
     assert abs(v / (4 / 3 * np.pi) - 1) > 1e-3
+
+
+def test_inverted_elements_are_reoriented(monkeypatch):
+    """Elements arriving with negative orientation are flipped (vertices 1↔2 with their
+    edges) to the same curved geometry: volume and Jacobians as for the original."""
+    flipped = mesh_io.GMSH_TO_SKFEM_TET10[mesh_io._FLIP_TET10]
+    monkeypatch.setattr(mesh_io, "GMSH_TO_SKFEM_TET10", flipped)
+    fm = samples.sphere(1.0, 0.35)
+    assert mesh_io.jacobian_range(fm)[0] > 0
+    assert assembly.volume(fm.mesh) == pytest.approx(4 / 3 * np.pi, rel=1e-3)
 
 
 def test_msh_file_readers_agree(tmp_path):

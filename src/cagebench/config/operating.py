@@ -34,6 +34,7 @@ class Operating:
     rotating_load_phase: float     # rad, its direction at t = 0 from +Y towards +Z
     temperature_c: float
     inner_ring_held: tuple = ()    # DOFs of the inner ring held by the shaft: "axial", "tilt"
+    preload: float = 0.0           # N, rigid (position) preload of a pair arrangement
 
 
 def _programme(s: Section, k: str, default, *, lo, hi, scale=1.0):
@@ -63,6 +64,7 @@ def parse_operating(s: Section) -> Operating:
         rotating_load_phase=s.number("rotating_load_phase_deg", 0.0, lo=-360.0, hi=360.0, scale=DEG),
         temperature_c=s.number("temperature_c", 25.0, lo=-100.0, hi=300.0),
         inner_ring_held=_held(s),
+        preload=s.number("preload_n", 0.0, lo=0.0, hi=1e6),
     )
     s.finish()
     return op
@@ -236,15 +238,22 @@ def check_operating(case) -> None:
     largest loads of the programmes, which must converge.
     """
     op, b = case.operating, case.bearing
+    if op.preload > 0.0 and b.arrangement in ("single", "tandem"):
+        raise ConfigError("operating.preload_n", op.preload,
+                          "0 unless bearing.arrangement is back-to-back or face-to-face")
+    if b.arrangement != "single" and op.inner_ring_held:
+        raise ConfigError("operating.inner_ring_held", list(op.inner_ring_held),
+                          "[] for a pair (the shaft is carried by both rows)")
     fa = max(abs(v) for v in programme_values(op.axial_load))
     fr = max(programme_values(op.radial_load)) + max(programme_values(op.rotating_load))
-    if b.type == "angular-contact" and b.arrangement == "single":
+    if b.type == "angular-contact" and b.arrangement in ("single", "tandem"):
         if min(programme_values(op.axial_load)) <= 0.0:
             raise ConfigError("operating.axial_load_n", op.axial_load,
                               "> 0 at all times (a single angular-contact bearing carries thrust one way)")
     # a rough static capacity: C0 = f0 Z D^2 cos(alpha) with f0 = 12.3 MPa (ISO 76, ball bearings)
     alpha = b.free_contact_angle
-    c0 = 12.3e6 * b.n_balls * b.ball_diameter ** 2 * max(math.cos(alpha), 0.5)
+    rows = 1 if b.arrangement == "single" else 2
+    c0 = 12.3e6 * rows * b.n_balls * b.ball_diameter ** 2 * max(math.cos(alpha), 0.5)
     equivalent = max(0.6 * fr + 0.5 * fa, fr)       # ISO 76 static equivalent load
     if equivalent > 4.0 * c0:
         key = "operating.radial_load_n" if fr >= fa else "operating.axial_load_n"

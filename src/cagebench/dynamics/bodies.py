@@ -58,8 +58,11 @@ P_ROT_PHASE = 38
 P_CONTACT_RADIUS_I = 39   # deformed-surface radius for the strip method
 P_CONTACT_RADIUS_O = 40
 P_TRACTION = 41      # 6 traction parameters (race contacts)
-P_LINEAR = 47        # start of an n x n matrix for the analytic test ODE (KIND_LINEAR)
-N_P = 47
+P_ROW_X = 47         # axial position of row r's pitch plane (2)
+P_ROW_SIGN = 49      # +1: the row carries a +X thrust of the shaft, -1: mirrored (2)
+P_ROW_SHIFT = 51     # axial shift of row r's inner groove centres on the shaft (preload) (2)
+P_LINEAR = 53        # start of an n x n matrix for the analytic test ODE (KIND_LINEAR)
+N_P = 53
 
 # ---- integer parameters ip[...]
 IP_KIND = 0          # KIND_BEARING or KIND_LINEAR (integrator tests)
@@ -72,7 +75,8 @@ IP_TRACTION = 6      # traction model id, -1 = off
 IP_NSTRIPS = 7
 IP_RACE_DAMP_MODEL = 8
 IP_NLIN = 9          # size of the analytic test system
-N_IP = 10
+IP_ROWS = 10         # rows on the shaft: 1, or 2 for a pair
+N_IP = 11
 
 KIND_BEARING = 0
 KIND_LINEAR = 1
@@ -86,16 +90,45 @@ class Model:
     ip: np.ndarray
     tab: np.ndarray
     rows: np.ndarray
-    n_balls: int
+    n_balls: int                                 # per row
     n_modes: int = 0
     info: dict = field(default_factory=dict)     # masses, geometry, for docs and metrics
+    n_rows: int = 1
 
     @property
     def size(self) -> int:
-        return state_size(self.n_balls, self.n_modes)
+        return state_size(self.n_balls, self.n_modes, self.n_rows)
 
     def programme(self, channel: int, t: float) -> float:
         return float(prog.programme_value(self.tab, self.rows, channel, t))
+
+
+ROW_SIGNS = {"single": (1.0,), "back-to-back": (1.0, -1.0), "face-to-face": (-1.0, 1.0),
+             "tandem": (1.0, 1.0)}
+
+
+def rows_of(bearing):
+    """(axial positions, signs) of the rows: row 0 at -spacing/2, row 1 at +spacing/2.
+    Back-to-back: contact lines open outwards (apexes outside the pair)."""
+    signs = ROW_SIGNS[bearing.arrangement]
+    if len(signs) == 1:
+        return (0.0,), signs
+    h = 0.5 * bearing.pair_spacing
+    return (-h, h), signs
+
+
+def preload_shift(case) -> float:
+    """Axial approach x_p of one row under the preload alone (quasi-static): the inner
+    groove centres of row r sit s_r x_p further along the shaft (rigid preload)."""
+    from .quasistatic import quasi_static_for
+
+    Fp = case.operating.preload
+    if Fp <= 0.0:
+        return 0.0
+    mat, T = case.materials, case.operating.temperature_c
+    qs = quasi_static_for(case.bearing, mat.balls.youngs_modulus(T), mat.balls.poisson_ratio(T),
+                          mat.rings.youngs_modulus(T), mat.rings.poisson_ratio(T), Fa=Fp)
+    return float(qs.displacement[0])
 
 
 def ring_free_mask(held) -> int:
@@ -127,7 +160,7 @@ def groove_centres(D, f_i, f_o, dm, alpha0, pd, deep_groove):
 def cage_section(case):
     """Axial length and mass estimate of the cage (an annulus less the pockets)."""
     b, c = case.bearing, case.cage
-    D, Rp = b.ball_diameter, c.pocket_radius(b.ball_diameter)
+    Rp = c.pocket_radius(b.ball_diameter)
     ri, ro = 0.5 * c.bore, 0.5 * c.outer_diameter
     if c.type == "crown":
         length = c.bottom_thickness + Rp + c.claw_length
@@ -226,6 +259,13 @@ def build_model(case, rigid_cage=True, gravity=None) -> Model:
     ip[IP_KIND], ip[IP_Z], ip[IP_NMODES] = KIND_BEARING, Z, 0
     ip[IP_RING_FREE] = ring_free_mask(op.inner_ring_held)
     ip[IP_CAGE_ON] = 1 if rigid_cage else 0
+    xs, signs = rows_of(b)
+    n_rows = len(signs)
+    ip[IP_ROWS] = n_rows
+    x_p = preload_shift(case) if n_rows == 2 else 0.0
+    for r in range(n_rows):
+        p[P_ROW_X + r], p[P_ROW_SIGN + r] = xs[r], signs[r]
+        p[P_ROW_SHIFT + r] = signs[r] * x_p if b.arrangement != "tandem" else 0.0
     ip[IP_NSTRIPS] = sim.n_strips
     tab, rows = prog.pack_programmes(dict(
         inner_speed=op.inner_speed, outer_speed=op.outer_speed, axial_load=op.axial_load,
@@ -235,8 +275,8 @@ def build_model(case, rigid_cage=True, gravity=None) -> Model:
                 cage_length_m=length, land_width_m=p[P_LAND_L],
                 land_clearance_m=p[P_LAND_C], viscosity_pa_s=p[P_ETA],
                 pocket_stiffness_n_m1p5=p[P_KN], pocket_wear_k=lub.pocket.specific_wear_rate,
-                land_wear_k=lub.land.specific_wear_rate)
-    return Model(p, ip, tab, rows, Z, 0, info)
+                land_wear_k=lub.land.specific_wear_rate, rows=n_rows, preload_shift_m=x_p)
+    return Model(p, ip, tab, rows, Z, 0, info, n_rows)
 
 
 def linear_test_model(A: np.ndarray) -> Model:

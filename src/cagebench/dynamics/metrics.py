@@ -73,8 +73,35 @@ def kannel_bupara(model, Q_mean, F_pocket):
     return float(8.0 * C * C / (model.p[P_M_CAGE] * k))
 
 
+def cage_metrics(res, m, tw, w_i, n_th) -> dict:
+    """Metrics of the cage of row res.row over the window mask m."""
+    Z, row = res.model.n_balls, res.row
+    n_c = float(np.mean(res.cage_omega[m, 0]))
+    # whirl of the cage centre about the centre of the guiding ring (outer ring: the axis)
+    cp = res.cage_position[m]
+    if res.model.ip[IP_GUIDANCE] == 1:           # inner-land guidance
+        cp = cp - res.ring_position[m]
+    whirl_rate, sigma_v = whirl(tw, cp[:, 1], cp[:, 2])
+    fn = res.per_ball(R.DG_POCKET_FN)[m][:, row * Z:(row + 1) * Z]
+    o = 0 if row == 0 else R.DG_LAND_ROW2
+    land = (np.hypot(res.d(o + R.DG_LAND_FY)[m], res.d(o + R.DG_LAND_FZ)[m])
+            + res.d(o + R.DG_LAND_SOLID)[m])
+    return dict(
+        cage_speed_rpm_mean=n_c * RPM,
+        cage_slip_rate=float((n_th - n_c) / n_th) if n_th != 0 else 0.0,
+        whirl_ratio=float(whirl_rate / np.mean(w_i)) if np.mean(w_i) != 0 else 0.0,
+        whirl_deviation_ratio=sigma_v,
+        cage_eccentricity_um_max=float(np.max(np.hypot(cp[:, 1], cp[:, 2])) * 1e6),
+        pocket_force_max_n=float(np.max(fn)) if fn.size else 0.0,
+        pocket_force_mean_n=float(np.mean(fn)),
+        land_force_max_n=float(np.max(land)),
+    )
+
+
 def summary_metrics(res) -> dict:
-    """The summary.json metrics of a run (engineering units in the key names)."""
+    """The summary.json metrics of a run (engineering units in the key names).
+
+    A pair reports its first row's cage at the top level and the second under "row_2"."""
     t = res.t
     if len(t) < 2:
         return dict(elapsed_s=res.stats.get("elapsed_s"), steps=res.stats.get("steps"))
@@ -83,39 +110,26 @@ def summary_metrics(res) -> dict:
     p = res.model.p
     w_i = res.d(R.DG_SPEED_INNER)[m]
     w_o = res.d(R.DG_SPEED_OUTER)[m]
-    w_c = res.cage_omega[m, 0]
     Qi, Qo = res.per_ball(R.DG_QI)[m], res.per_ball(R.DG_QO)[m]
     ai, ao = res.per_ball(R.DG_ALPHA_I)[m], res.per_ball(R.DG_ALPHA_O)[m]
     w = Qi + Qo
     alpha = float(np.sum(0.5 * (ai + ao) * w) / np.sum(w)) if np.sum(w) > 0 else 0.0
     n_th = cage_speed_theory(float(np.mean(w_i)), float(np.mean(w_o)), p[P_D], p[P_DM], alpha)
-    n_c = float(np.mean(w_c))
-    # whirl of the cage centre about the centre of the guiding ring (outer ring: origin)
-    cp = res.cage_position[m]
-    if res.model.ip[IP_GUIDANCE] == 1:           # inner-land guidance
-        cp = cp - res.ring_position[m]
-    whirl_rate, sigma_v = whirl(tw, cp[:, 1], cp[:, 2])
     torque = -res.d(R.DG_TORQUE_INNER)[m] * 1e3    # N mm, drive torque of the inner ring
     fn = res.per_ball(R.DG_POCKET_FN)[m]
-    land = np.hypot(res.d(R.DG_LAND_FY)[m], res.d(R.DG_LAND_FZ)[m]) + res.d(R.DG_LAND_SOLID)[m]
     acc = res.accumulators[m]
     kp = res.model.info.get("pocket_wear_k", 1e-15)
     kl = res.model.info.get("land_wear_k", 1e-15)
     xb = res.ball_position[m, :, 0]
     fn_pos = fn[fn > 0]
+    cage = cage_metrics(res.for_row(0), m, tw, w_i, n_th)
     out = dict(
         t_end_s=float(t[-1]), window_start_s=float(tw[0]),
         inner_speed_rpm_mean=float(np.mean(w_i) * RPM),
-        cage_speed_rpm_mean=n_c * RPM,
+        cage_speed_rpm_mean=cage.pop("cage_speed_rpm_mean"),
         cage_speed_rpm_theory=n_th * RPM,
-        cage_slip_rate=float((n_th - n_c) / n_th) if n_th != 0 else 0.0,
+        **cage,
         contact_angle_deg_mean=math.degrees(alpha),
-        whirl_ratio=float(whirl_rate / np.mean(w_i)) if np.mean(w_i) != 0 else 0.0,
-        whirl_deviation_ratio=sigma_v,
-        cage_eccentricity_um_max=float(np.max(np.hypot(cp[:, 1], cp[:, 2])) * 1e6),
-        pocket_force_max_n=float(np.max(fn)) if fn.size else 0.0,
-        pocket_force_mean_n=float(np.mean(fn)),
-        land_force_max_n=float(np.max(land)),
         ball_load_inner_max_n=float(np.max(Qi)), ball_load_outer_max_n=float(np.max(Qo)),
         friction_torque_nmm_mean=float(np.mean(torque)),
         friction_torque_nmm_std=float(np.std(torque)),
@@ -134,4 +148,6 @@ def summary_metrics(res) -> dict:
         rejected_steps=res.stats.get("rejected_steps"),
         rhs_evaluations=res.stats.get("rhs_evaluations"),
     )
+    if res.model.n_rows == 2:
+        out["row_2"] = cage_metrics(res.for_row(1), m, tw, w_i, n_th)
     return out

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from . import rhs as R
-from .state import ANGLES, BALL_SIZE, BALLS, RING, RING_RATE, acc_offset, cage_offset
+from .state import ANGLES, BALL_SIZE, BALLS, CAGE_SIZE, RING, RING_RATE, acc_offset, cage_offset
 
 SCHEMA_VERSION = 1
 
@@ -31,7 +31,8 @@ class Results:
     # ---- views
     @property
     def n_balls(self):
-        return self.model.n_balls
+        """All balls (Z per row times the rows)."""
+        return self.model.n_balls * self.model.n_rows
 
     def _ball(self, k):
         Z = self.n_balls
@@ -50,9 +51,19 @@ class Results:
     def ball_omega(self):
         return self._ball(6)
 
+    row = 0                       # the row whose cage the cage_* views show
+
     def _cage(self, k, m=3):
-        c0 = cage_offset(self.n_balls)
+        c0 = cage_offset(self.model.n_balls, self.model.n_rows) + CAGE_SIZE * self.row
         return self.Y[:, c0 + k:c0 + k + m]
+
+    def for_row(self, row: int) -> "Results":
+        """The same results with the cage views on row `row` (0 or 1)."""
+        import copy
+
+        other = copy.copy(self)
+        other.row = row
+        return other
 
     @property
     def cage_position(self):
@@ -84,7 +95,7 @@ class Results:
 
     @property
     def accumulators(self):
-        a = acc_offset(self.n_balls, self.model.n_modes)
+        a = acc_offset(self.model.n_balls, self.model.n_modes, self.model.n_rows)
         return self.Y[:, a:]
 
     def per_ball(self, k):
@@ -141,20 +152,25 @@ def write_results(res: Results, out_dir: Path, case=None):
         g["outer_load"] = res.per_ball(R.DG_QO)
         g["inner_contact_angle"] = res.per_ball(R.DG_ALPHA_I)
         g["outer_contact_angle"] = res.per_ball(R.DG_ALPHA_O)
-        g = f.create_group("cage")
-        g["position"] = res.cage_position
-        g["angles"] = res.cage_angles
-        g["velocity"] = res.cage_velocity
-        g["omega"] = res.cage_omega
+        f.attrs["rows"] = res.model.n_rows
+        for r in range(res.model.n_rows):
+            rr = res.for_row(r)
+            g = f.create_group("cage" if r == 0 else f"cage_{r + 1}")
+            g["position"] = rr.cage_position
+            g["angles"] = rr.cage_angles
+            g["velocity"] = rr.cage_velocity
+            g["omega"] = rr.cage_omega
         g = f.create_group("pockets")
         g["force"] = res.pocket_force
         g["normal_force"] = res.per_ball(R.DG_POCKET_FN)
         g["sliding_speed"] = res.per_ball(R.DG_POCKET_SLIDE)
-        g = f.create_group("guide_land")
-        g["force"] = res.d(R.DG_LAND_FY, 2)
-        g["torque"] = res.d(R.DG_LAND_TORQUE)
-        g["solid_force"] = res.d(R.DG_LAND_SOLID)
-        g["min_film"] = res.d(R.DG_LAND_HMIN)
+        for r in range(res.model.n_rows):
+            o = 0 if r == 0 else R.DG_LAND_ROW2
+            g = f.create_group("guide_land" if r == 0 else f"guide_land_{r + 1}")
+            g["force"] = res.d(o + R.DG_LAND_FY, 2)
+            g["torque"] = res.d(o + R.DG_LAND_TORQUE)
+            g["solid_force"] = res.d(o + R.DG_LAND_SOLID)
+            g["min_film"] = res.d(o + R.DG_LAND_HMIN)
         g = f.create_group("power")
         g["race_traction"] = res.d(R.DG_RACE_POWER)
         g["pocket_friction"] = res.d(R.DG_POCKET_POWER)

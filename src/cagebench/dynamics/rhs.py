@@ -19,19 +19,20 @@ import numba
 import numpy as np
 
 from . import programmes as prog
-from .bodies import (IP_CAGE_ON, IP_GUIDANCE, IP_KIND, IP_NLIN, IP_NMODES, IP_NSTRIPS,
+from .bodies import (IP_CAGE_ON, IP_GUIDANCE, IP_KIND, IP_NLIN, IP_NMODES, IP_NSTRIPS, IP_ROWS,
                      IP_RACE_DAMP_MODEL, IP_RING_FREE, IP_TRACTION, IP_Z, KIND_LINEAR,
                      P_C_SOLID, P_CBC, P_CONTACT_RADIUS_I, P_CONTACT_RADIUS_O, P_D, P_DM,
                      P_EI, P_EO, P_ETA, P_FI, P_FO, P_GAP, P_GX, P_H_CONTACT, P_IT_CAGE,
                      P_IT_RING, P_IX_CAGE, P_IX_RING, P_J_BALL, P_K_SOLID, P_KC, P_KN,
                      P_LAND_C, P_LAND_L, P_LAND_R, P_LINEAR, P_M_BALL, P_M_CAGE, P_M_RING,
                      P_MU_BC, P_MU_CL, P_R_POCKET, P_RACE_DAMP, P_RIC, P_ROC, P_ROT_PHASE,
+                     P_ROW_SHIFT, P_ROW_SIGN, P_ROW_X,
                      P_TRACTION, P_VREG_BC, P_VREG_CL, P_XIC, P_XOC)
 from .guide_land import land_contact_full
 from .hertz import hertz_constants, hertz_point_contact, race_curvature
 from .pocket import pocket_contact_full
 from .state import (ACC_LAND_PV, ACC_POCKET_POWER, ACC_POCKET_PV, ACC_RACE_POWER, ANGLES,
-                    BALL_SIZE, BALLS, CAGE_SIZE, N_ACC, RING, RING_RATE)
+                    BALL_SIZE, BALLS, CAGE_SIZE, RING, RING_RATE)
 from .traction import rolling_frame, strip_traction_full
 
 # ---- diagnostics layout: global block, then DG_BALL_SIZE per ball
@@ -48,7 +49,8 @@ DG_FEXT = 9             # external force on the inner ring (3)
 DG_MEXT = 12            # external moment on the inner ring about Y, Z (2)
 DG_RACE_POWER = 14      # traction power at all race contacts [W]
 DG_POCKET_POWER = 15    # friction power in all pockets [W]
-DG_GLOBAL = 16
+DG_LAND_ROW2 = 16       # DG_LAND_FY ... DG_LAND_HMIN of the second row's cage (5)
+DG_GLOBAL = 21
 DG_QI = 0               # per ball: inner and outer contact load [N]
 DG_QO = 1
 DG_ALPHA_I = 2          # contact angles [rad]
@@ -59,8 +61,8 @@ DG_POCKET_F = 6         # force on the pocket (cage), inertial frame (3)
 DG_BALL_SIZE = 9
 
 
-def diag_size(n_balls: int) -> int:
-    return DG_GLOBAL + DG_BALL_SIZE * n_balls
+def diag_size(n_balls: int, n_rows: int = 1) -> int:
+    return DG_GLOBAL + DG_BALL_SIZE * n_balls * n_rows
 
 
 @numba.njit(cache=True)
@@ -123,13 +125,13 @@ def pocket_positions(y, p, ip, c0, P, V):
 
 @numba.njit(cache=True)
 def race_contact(b, v, w, ring_pos, ring_vel, ring_w, th_y, th_z, r_c, x_c, f, inner,
-                 E_eff, p, ip, Fb, Mb, Fr, Mr):
+                 E_eff, p, ip, Fb, Mb, Fr, Mr, sign=1.0):
     """One ball-race contact: adds force/moment on the ball (Fb, Mb about its centre)
-    and on the ring (Fr, Mr about ring_pos). Returns (Q, alpha, traction power)."""
+    and on the ring (Fr, Mr about ring_pos). Returns (Q, alpha, traction power);
+    sign = -1 for a mirrored row (alpha > 0 on the side that row loads)."""
     D = p[P_D]
     # ball centre in the ring frame (small tilt theta = (0, th_y, th_z))
     e0, e1, e2 = b[0] - ring_pos[0], b[1] - ring_pos[1], b[2] - ring_pos[2]
-    l0 = e0 - (th_y * e2 - th_z * e1)
     l1 = e1 - th_z * e0
     l2 = e2 + th_y * e0
     psi = math.atan2(l2, l1)
@@ -149,7 +151,7 @@ def race_contact(b, v, w, ring_pos, ring_vel, ring_w, th_y, th_z, r_c, x_c, f, i
     ax = np.empty(3)
     ax[0], ax[1], ax[2] = 1.0, th_z, -th_y
     s_ax = n[0] * ax[0] + n[1] * ax[1] + n[2] * ax[2]
-    alpha = math.asin(max(-1.0, min(1.0, -s_ax if inner else s_ax)))
+    alpha = math.asin(max(-1.0, min(1.0, (-s_ax if inner else s_ax) * sign)))
     # approach rate: n . (v_ball - v_centre), v_centre = v_ring + w_ring x (c - ring)
     vc0 = ring_vel[0] + ring_w[1] * k2 - ring_w[2] * k1
     vc1 = ring_vel[1] + ring_w[2] * k0 - ring_w[0] * k2
@@ -199,228 +201,251 @@ def linear_rhs(y, dy, p, ip):
 
 
 @numba.njit(cache=True)
+def pocket_forces(b, v, w, P_j, V_j, cage_pos, cage_w, p, Fb, Mb, F_c, M_c, diag, dg):
+    """Ball j in pocket j: adds to the ball (Fb, Mb) and the cage (F_c, M_c about its
+    reference point); returns (F_n v_slide, friction power)."""
+    Fball, Fpocket, X, FN, vs = pocket_contact_full(
+        b, v, w, P_j, V_j, cage_w, p[P_GAP], p[P_D], p[P_KC], p[P_KN], p[P_CBC],
+        p[P_MU_BC], p[P_VREG_BC])
+    for i in range(3):
+        Fb[i] += Fball[i]
+        F_c[i] += Fpocket[i]
+    r0, r1, r2 = X[0] - b[0], X[1] - b[1], X[2] - b[2]
+    Mb[0] += r1 * Fball[2] - r2 * Fball[1]
+    Mb[1] += r2 * Fball[0] - r0 * Fball[2]
+    Mb[2] += r0 * Fball[1] - r1 * Fball[0]
+    r0, r1, r2 = X[0] - cage_pos[0], X[1] - cage_pos[1], X[2] - cage_pos[2]
+    M_c[0] += r1 * Fpocket[2] - r2 * Fpocket[1]
+    M_c[1] += r2 * Fpocket[0] - r0 * Fpocket[2]
+    M_c[2] += r0 * Fpocket[1] - r1 * Fpocket[0]
+    diag[dg + DG_POCKET_FN], diag[dg + DG_POCKET_SLIDE] = FN, vs
+    for i in range(3):
+        diag[dg + DG_POCKET_F + i] = Fpocket[i]
+    power = p[P_MU_BC] * math.tanh(vs / p[P_VREG_BC]) * FN * vs if vs > 0.0 else 0.0
+    return FN * vs, power
+
+
+@numba.njit(cache=True)
+def land_forces(cage_pos, cage_vel, cage_w, land_pos, land_vel, land_w, guidance, p,
+                F_c, M_c, F_ring, M_ring, diag, dgl=0):
+    """Cage on its guide land: adds to the cage and (reaction) to the guiding ring;
+    returns the rub F_solid v_slide."""
+    FL, TL, _, _, Fsolid, vslide, hmin = land_contact_full(
+        cage_pos, cage_vel, cage_w[0], land_pos, land_vel, land_w, p[P_LAND_R],
+        p[P_LAND_L], p[P_LAND_C], p[P_ETA], guidance, p[P_K_SOLID], p[P_MU_CL],
+        p[P_H_CONTACT], 0.95, p[P_VREG_CL], 32, p[P_C_SOLID])
+    for i in range(3):
+        F_c[i] += FL[i]
+        F_ring[i] -= FL[i]
+    M_c[0] += TL
+    M_ring[0] -= TL
+    diag[dgl + DG_LAND_FY], diag[dgl + DG_LAND_FZ], diag[dgl + DG_LAND_TORQUE] = FL[1], FL[2], TL
+    diag[dgl + DG_LAND_SOLID], diag[dgl + DG_LAND_HMIN] = Fsolid, hmin
+    return Fsolid * vslide
+
+
+@numba.njit(cache=True)
+def cage_equations(y, dy, c0, F_c, M_c, g, p):
+    """Rigid cage: m c'' = F + m g; axisymmetric Euler equations; a' = w x a."""
+    m_c = p[P_M_CAGE]
+    cage_w = y[c0 + 9:c0 + 12]
+    a = np.empty(3)
+    cage_axis(y, c0, a)
+    wd = np.empty(3)
+    axisymmetric_omega_dot(M_c, cage_w, a, p[P_IX_CAGE], p[P_IT_CAGE], wd)
+    for i in range(3):
+        dy[c0 + i] = y[c0 + 6 + i]
+        dy[c0 + 6 + i] = F_c[i] / m_c + g[i]
+        dy[c0 + 9 + i] = wd[i]
+    # angles from a' = w x a, a = (1, beta_z, -beta_y): small tilts, large spin
+    dy[c0 + 3] = cage_w[0]
+    dy[c0 + 4] = cage_w[1] - cage_w[0] * y[c0 + 5]
+    dy[c0 + 5] = cage_w[2] + cage_w[0] * y[c0 + 4]
+
+
+@numba.njit(cache=True)
+def ring_equations(y, dy, F, M, s, sdot, g, p, free):
+    """Inner ring, spin s prescribed: m x'' = F + m g for the free translations;
+    I_t th_y'' = M_y - I_x (s th_z' + s' th_z), I_t th_z'' = M_z + I_x (s th_y' + s' th_y)
+    (H = I_x s a + I_t a x a', small tilts, Resal frame)."""
+    m_r, Ix, It = p[P_M_RING], p[P_IX_RING], p[P_IT_RING]
+    th_y, th_z = y[RING + 3], y[RING + 4]
+    thd_y, thd_z = y[RING_RATE + 3], y[RING_RATE + 4]
+    for i in range(3):
+        if free & (1 << i):
+            dy[RING + i] = y[RING_RATE + i]
+            dy[RING_RATE + i] = F[i] / m_r + g[i]
+    if free & (1 << 3):
+        dy[RING + 3] = thd_y
+        dy[RING_RATE + 3] = (M[1] - Ix * (s * thd_z + sdot * th_z)) / It
+    if free & (1 << 4):
+        dy[RING + 4] = thd_z
+        dy[RING_RATE + 4] = (M[2] + Ix * (s * thd_y + sdot * th_y)) / It
+
+
+@numba.njit(cache=True)
 def rhs(t, y, dy, p, ip, tab, rows, diag):
     """dy/dt of the bearing model at (t, y); fills diag (layout DG_*)."""
     if ip[IP_KIND] == KIND_LINEAR:
         linear_rhs(y, dy, p, ip)
         return
     Z = ip[IP_Z]
-    nm = ip[IP_NMODES]
-    c0 = BALLS + BALL_SIZE * Z
-    acc0 = c0 + CAGE_SIZE + 2 * nm
-    for i in range(dy.shape[0]):
-        dy[i] = 0.0
-    for i in range(diag.shape[0]):
-        diag[i] = 0.0
+    n_rows = ip[IP_ROWS]
+    c_first = BALLS + BALL_SIZE * Z * n_rows
+    acc0 = c_first + (CAGE_SIZE + 2 * ip[IP_NMODES]) * n_rows
+    dy[:] = 0.0
+    diag[:] = 0.0
     g = p[P_GX:P_GX + 3]
-    D = p[P_D]
-    # ---- programmes
+    # ---- programmes and external loads on the inner ring
     w_i = prog.programme_value(tab, rows, prog.INNER_SPEED, t)
     w_o = prog.programme_value(tab, rows, prog.OUTER_SPEED, t)
-    Fa = prog.programme_value(tab, rows, prog.AXIAL_LOAD, t)
     Frad = prog.programme_value(tab, rows, prog.RADIAL_LOAD, t)
-    My = prog.programme_value(tab, rows, prog.MOMENT_Y, t)
-    Mz = prog.programme_value(tab, rows, prog.MOMENT_Z, t)
     Frot = prog.programme_value(tab, rows, prog.ROTATING_LOAD, t)
+    phase = y[ANGLES] + p[P_ROT_PHASE]                 # the rotating load turns with the ring
+    F_ri = np.zeros(3)
+    M_ri = np.zeros(3)
+    F_ri[0] = prog.programme_value(tab, rows, prog.AXIAL_LOAD, t)
+    F_ri[1] = -Frad + Frot * math.cos(phase)
+    F_ri[2] = Frot * math.sin(phase)
+    M_ri[1] = prog.programme_value(tab, rows, prog.MOMENT_Y, t)
+    M_ri[2] = prog.programme_value(tab, rows, prog.MOMENT_Z, t)
+    for i in range(3):
+        diag[DG_FEXT + i] = F_ri[i]
+    diag[DG_MEXT], diag[DG_MEXT + 1] = M_ri[1], M_ri[2]
     dy[ANGLES] = w_i
     dy[ANGLES + 1] = w_o
-    # ---- rings
+    # ---- rings: inner ring (shaft) pose and its inertial angular velocity w = s a + a x a'
     ri_pos = y[RING:RING + 3]
     ri_vel = y[RING_RATE:RING_RATE + 3]
     th_y, th_z = y[RING + 3], y[RING + 4]
-    # inertial angular velocity of the tilted spinning ring: w = s a + a x a'
-    thd_y, thd_z = y[RING_RATE + 3], y[RING_RATE + 4]
     ri_w = np.empty(3)
-    ri_w[0], ri_w[1], ri_w[2] = w_i, w_i * th_z + thd_y, -w_i * th_y + thd_z
+    ri_w[0] = w_i
+    ri_w[1] = w_i * th_z + y[RING_RATE + 3]
+    ri_w[2] = -w_i * th_y + y[RING_RATE + 4]
     ro_pos = np.zeros(3)
     ro_vel = np.zeros(3)
     ro_w = np.zeros(3)
     ro_w[0] = w_o
-    F_ri = np.zeros(3)
-    M_ri = np.zeros(3)
     F_ro = np.zeros(3)
     M_ro = np.zeros(3)
-    phase = y[ANGLES] + p[P_ROT_PHASE]
-    fext0, fext1, fext2 = Fa, -Frad + Frot * math.cos(phase), Frot * math.sin(phase)
-    diag[DG_FEXT], diag[DG_FEXT + 1], diag[DG_FEXT + 2] = fext0, fext1, fext2
-    diag[DG_MEXT], diag[DG_MEXT + 1] = My, Mz
-    # ---- cage
     cage_on = ip[IP_CAGE_ON] == 1
-    F_c = np.zeros(3)
-    M_c = np.zeros(3)
+    F_c = np.empty(3)
+    M_c = np.empty(3)
     P = np.empty((Z, 3))
     V = np.empty((Z, 3))
-    if cage_on:
-        pocket_positions(y, p, ip, c0, P, V)
-    cage_pos = y[c0:c0 + 3]
-    cage_vel = y[c0 + 6:c0 + 9]
-    cage_w = y[c0 + 9:c0 + 12]
-    # ---- balls
     m_b, J_b = p[P_M_BALL], p[P_J_BALL]
     Fb = np.empty(3)
     Mb = np.empty(3)
-    race_power = 0.0
-    pocket_power = 0.0
-    pocket_pv = 0.0
-    for j in range(Z):
-        o = BALLS + BALL_SIZE * j
-        b = y[o:o + 3]
-        v = y[o + 3:o + 6]
-        w = y[o + 6:o + 9]
+    race_power = pocket_power = pocket_pv = land_pv = 0.0
+    for row in range(n_rows):
+        sign = p[P_ROW_SIGN + row]
+        x_i = p[P_ROW_X + row] + sign * p[P_XIC] + p[P_ROW_SHIFT + row]   # groove centres
+        x_o = p[P_ROW_X + row] + sign * p[P_XOC]
+        c0 = c_first + CAGE_SIZE * row
         for i in range(3):
-            Fb[i] = m_b * g[i]
-            Mb[i] = 0.0
-        Qi, ai, pw_i = race_contact(b, v, w, ri_pos, ri_vel, ri_w, th_y, th_z, p[P_RIC],
-                                    p[P_XIC], p[P_FI], True, p[P_EI], p, ip, Fb, Mb, F_ri, M_ri)
-        Qo, ao, pw_o = race_contact(b, v, w, ro_pos, ro_vel, ro_w, 0.0, 0.0, p[P_ROC],
-                                    p[P_XOC], p[P_FO], False, p[P_EO], p, ip, Fb, Mb, F_ro, M_ro)
-        race_power += pw_i + pw_o
-        dg = DG_GLOBAL + DG_BALL_SIZE * j
-        diag[dg + DG_QI], diag[dg + DG_QO] = Qi, Qo
-        diag[dg + DG_ALPHA_I], diag[dg + DG_ALPHA_O] = ai, ao
+            F_c[i] = 0.0
+            M_c[i] = 0.0
         if cage_on:
-            Fball, Fpocket, X, FN, vs = pocket_contact_full(
-                b, v, w, P[j], V[j], cage_w, p[P_GAP], D, p[P_KC], p[P_KN], p[P_CBC],
-                p[P_MU_BC], p[P_VREG_BC])
+            pocket_positions(y, p, ip, c0, P, V)
+        cage_pos = y[c0:c0 + 3]
+        cage_w = y[c0 + 9:c0 + 12]
+        # ---- balls: m b'' = sum F, J w' = sum M
+        for j in range(Z):
+            o = BALLS + BALL_SIZE * (row * Z + j)
+            b, v, w = y[o:o + 3], y[o + 3:o + 6], y[o + 6:o + 9]
             for i in range(3):
-                Fb[i] += Fball[i]
-                F_c[i] += Fpocket[i]
-            # moments: on the ball about its centre, on the cage about its reference point
-            r0, r1, r2 = X[0] - b[0], X[1] - b[1], X[2] - b[2]
-            Mb[0] += r1 * Fball[2] - r2 * Fball[1]
-            Mb[1] += r2 * Fball[0] - r0 * Fball[2]
-            Mb[2] += r0 * Fball[1] - r1 * Fball[0]
-            r0, r1, r2 = X[0] - cage_pos[0], X[1] - cage_pos[1], X[2] - cage_pos[2]
-            M_c[0] += r1 * Fpocket[2] - r2 * Fpocket[1]
-            M_c[1] += r2 * Fpocket[0] - r0 * Fpocket[2]
-            M_c[2] += r0 * Fpocket[1] - r1 * Fpocket[0]
-            diag[dg + DG_POCKET_FN], diag[dg + DG_POCKET_SLIDE] = FN, vs
-            diag[dg + DG_POCKET_F], diag[dg + DG_POCKET_F + 1] = Fpocket[0], Fpocket[1]
-            diag[dg + DG_POCKET_F + 2] = Fpocket[2]
-            pocket_pv += FN * vs
-            if vs > 0.0:
-                pocket_power += p[P_MU_BC] * math.tanh(vs / p[P_VREG_BC]) * FN * vs
-        for i in range(3):
-            dy[o + i] = v[i]
-            dy[o + 3 + i] = Fb[i] / m_b
-            dy[o + 6 + i] = Mb[i] / J_b
-    # ---- guide land
-    guidance = ip[IP_GUIDANCE]
-    if cage_on and guidance >= 0:
-        if guidance == 0:
-            land_pos, land_vel, land_w = ro_pos, ro_vel, w_o
-        else:
-            land_pos, land_vel, land_w = ri_pos, ri_vel, w_i
-        FL, TL, _, _, Fsolid, vslide, hmin = land_contact_full(
-            cage_pos, cage_vel, cage_w[0], land_pos, land_vel, land_w, p[P_LAND_R],
-            p[P_LAND_L], p[P_LAND_C], p[P_ETA], guidance, p[P_K_SOLID], p[P_MU_CL],
-            p[P_H_CONTACT], 0.95, p[P_VREG_CL], 32, p[P_C_SOLID])
-        for i in range(3):
-            F_c[i] += FL[i]
-        M_c[0] += TL
-        if guidance == 0:
+                Fb[i] = m_b * g[i]
+                Mb[i] = 0.0
+            Qi, ai, pw_i = race_contact(b, v, w, ri_pos, ri_vel, ri_w, th_y, th_z, p[P_RIC],
+                                        x_i, p[P_FI], True, p[P_EI], p, ip, Fb, Mb, F_ri, M_ri,
+                                        sign)
+            Qo, ao, pw_o = race_contact(b, v, w, ro_pos, ro_vel, ro_w, 0.0, 0.0, p[P_ROC],
+                                        x_o, p[P_FO], False, p[P_EO], p, ip, Fb, Mb, F_ro, M_ro,
+                                        sign)
+            race_power += pw_i + pw_o
+            dg = DG_GLOBAL + DG_BALL_SIZE * (row * Z + j)
+            diag[dg + DG_QI], diag[dg + DG_QO] = Qi, Qo
+            diag[dg + DG_ALPHA_I], diag[dg + DG_ALPHA_O] = ai, ao
+            if cage_on:
+                pv, pw = pocket_forces(b, v, w, P[j], V[j], cage_pos, cage_w, p, Fb, Mb, F_c,
+                                       M_c, diag, dg)
+                pocket_pv += pv
+                pocket_power += pw
             for i in range(3):
-                F_ro[i] -= FL[i]
-            M_ro[0] -= TL
-        else:
-            for i in range(3):
-                F_ri[i] -= FL[i]
-            M_ri[0] -= TL
-        diag[DG_LAND_FY], diag[DG_LAND_FZ], diag[DG_LAND_TORQUE] = FL[1], FL[2], TL
-        diag[DG_LAND_SOLID], diag[DG_LAND_HMIN] = Fsolid, hmin
-        dy[acc0 + ACC_LAND_PV] = Fsolid * vslide
-    # ---- cage equations
-    if cage_on:
-        m_c = p[P_M_CAGE]
-        a = np.empty(3)
-        cage_axis(y, c0, a)
-        wd = np.empty(3)
-        axisymmetric_omega_dot(M_c, cage_w, a, p[P_IX_CAGE], p[P_IT_CAGE], wd)
-        for i in range(3):
-            dy[c0 + i] = cage_vel[i]
-            dy[c0 + 6 + i] = F_c[i] / m_c + g[i]
-            dy[c0 + 9 + i] = wd[i]
-        # angles from a' = w x a, a = (1, beta_z, -beta_y): small tilts, large spin
-        dy[c0 + 3] = cage_w[0]
-        dy[c0 + 4] = cage_w[1] - cage_w[0] * y[c0 + 5]
-        dy[c0 + 5] = cage_w[2] + cage_w[0] * y[c0 + 4]
-    # ---- inner ring equations (5 free DOF, spin prescribed)
-    free = ip[IP_RING_FREE]
-    m_r = p[P_M_RING]
-    acc_r = np.empty(3)
-    acc_r[0] = (F_ri[0] + fext0) / m_r + g[0]
-    acc_r[1] = (F_ri[1] + fext1) / m_r + g[1]
-    acc_r[2] = (F_ri[2] + fext2) / m_r + g[2]
-    # tilts: I_t th_y'' = M_y - I_x (s th_z' + s' th_z), I_t th_z'' = M_z + I_x (s th_y' + s' th_y)
-    # (H = I_x s a + I_t a x a', small tilts; Resal frame)
-    Ix, It = p[P_IX_RING], p[P_IT_RING]
-    sd = prog.programme_slope(tab, rows, prog.INNER_SPEED, t)
-    wd = np.empty(3)
-    wd[1] = (M_ri[1] + My - Ix * (w_i * thd_z + sd * th_z)) / It
-    wd[2] = (M_ri[2] + Mz + Ix * (w_i * thd_y + sd * th_y)) / It
-    for i in range(3):
-        if free & (1 << i):
-            dy[RING + i] = ri_vel[i]
-            dy[RING_RATE + i] = acc_r[i]
-    for i in range(2):
-        if free & (1 << (3 + i)):
-            dy[RING + 3 + i] = y[RING_RATE + 3 + i]
-            dy[RING_RATE + 3 + i] = wd[1 + i]
-    # ---- diagnostics and running integrals
+                dy[o + i] = v[i]
+                dy[o + 3 + i] = Fb[i] / m_b
+                dy[o + 6 + i] = Mb[i] / J_b
+        # ---- guide land (outer ring or inner ring), then the cage
+        if cage_on:
+            dgl = 0 if row == 0 else DG_LAND_ROW2
+            if ip[IP_GUIDANCE] == 0:
+                land_pv += land_forces(cage_pos, y[c0 + 6:c0 + 9], cage_w, ro_pos, ro_vel, w_o,
+                                       0, p, F_c, M_c, F_ro, M_ro, diag, dgl)
+            elif ip[IP_GUIDANCE] == 1:
+                land_pv += land_forces(cage_pos, y[c0 + 6:c0 + 9], cage_w, ri_pos, ri_vel, w_i,
+                                       1, p, F_c, M_c, F_ri, M_ri, diag, dgl)
+            cage_equations(y, dy, c0, F_c, M_c, g, p)
+    dy[acc0 + ACC_LAND_PV] = land_pv
+    # ---- inner ring (the external loads are already in F_ri, M_ri)
     diag[DG_TORQUE_INNER] = M_ri[0]
     diag[DG_TORQUE_OUTER] = M_ro[0]
+    ring_equations(y, dy, F_ri, M_ri, w_i, prog.programme_slope(tab, rows, prog.INNER_SPEED, t),
+                   g, p, ip[IP_RING_FREE])
+    # ---- diagnostics and running integrals
     diag[DG_SPEED_INNER], diag[DG_SPEED_OUTER] = w_i, w_o
     diag[DG_RACE_POWER], diag[DG_POCKET_POWER] = race_power, pocket_power
     dy[acc0 + ACC_POCKET_PV] = pocket_pv
     dy[acc0 + ACC_RACE_POWER] = race_power
     dy[acc0 + ACC_POCKET_POWER] = pocket_power
-    _ = N_ACC
 
 
 @numba.njit(cache=True)
 def mechanical_energy(y, p, ip):
-    """Kinetic energy of balls, inner ring and cage + Hertz potential (2/5) K delta^2.5
-    of the ball-race contacts (the conserved quantity of the frictionless, undamped,
-    force-free system; pocket and land potentials are not included)."""
-    Z = ip[IP_Z]
+    """Kinetic energy of balls, inner ring and cage translation + Hertz potential
+    (2/5) K delta^2.5 of the ball-race contacts (the conserved quantity of the
+    frictionless, undamped, force-free system; pocket and land potentials and the cage
+    rotation are not included)."""
+    Z, n_rows = ip[IP_Z], ip[IP_ROWS]
     D = p[P_D]
     E = 0.0
     m_b, J_b = p[P_M_BALL], p[P_J_BALL]
-    for j in range(Z):
-        o = BALLS + BALL_SIZE * j
-        for i in range(3):
-            E += 0.5 * m_b * y[o + 3 + i] ** 2 + 0.5 * J_b * y[o + 6 + i] ** 2
     for i in range(3):
         E += 0.5 * p[P_M_RING] * y[RING_RATE + i] ** 2
     E += 0.5 * p[P_IT_RING] * (y[RING_RATE + 3] ** 2 + y[RING_RATE + 4] ** 2)
-    c0 = BALLS + BALL_SIZE * Z
-    for i in range(3):
-        E += 0.5 * p[P_M_CAGE] * y[c0 + 6 + i] ** 2
-    # Hertz potential: integral of K delta^1.5 = (2/5) K delta^2.5 (PHYSICS.md §2)
+    c_first = BALLS + BALL_SIZE * Z * n_rows
     th_y, th_z = y[RING + 3], y[RING + 4]
-    for j in range(Z):
-        o = BALLS + BALL_SIZE * j
-        for inner in (True, False):
-            if inner:
-                rp0, rp1, rp2 = y[RING], y[RING + 1], y[RING + 2]
-                ty, tz, r_c, x_c, f = th_y, th_z, p[P_RIC], p[P_XIC], p[P_FI]
-            else:
-                rp0, rp1, rp2 = 0.0, 0.0, 0.0
-                ty, tz, r_c, x_c, f = 0.0, 0.0, p[P_ROC], p[P_XOC], p[P_FO]
-            e0, e1, e2 = y[o] - rp0, y[o + 1] - rp1, y[o + 2] - rp2
-            l0 = e0 - (ty * e2 - tz * e1)
-            l1 = e1 - tz * e0
-            l2 = e2 + ty * e0
-            psi = math.atan2(l2, l1)
-            cl0, cl1, cl2 = x_c, r_c * math.cos(psi), r_c * math.sin(psi)
-            k0 = cl0 + ty * cl2 - tz * cl1
-            k1 = cl1 + tz * cl0
-            k2 = cl2 - ty * cl0
-            dist = math.sqrt((e0 - k0) ** 2 + (e1 - k1) ** 2 + (e2 - k2) ** 2)
-            delta = dist - (f - 0.5) * D
-            if delta > 0.0:
-                alpha = math.asin(max(-1.0, min(1.0, (e0 - k0) / dist)))
-                Rx, Ry = race_curvature(D, f, p[P_DM], alpha, inner)
-                K, _, _, _ = hertz_constants(Rx, Ry, p[P_EI] if inner else p[P_EO])
-                E += 0.4 * K * delta ** 2.5
+    for row in range(n_rows):
+        c0 = c_first + CAGE_SIZE * row
+        for i in range(3):
+            E += 0.5 * p[P_M_CAGE] * y[c0 + 6 + i] ** 2
+        sign = p[P_ROW_SIGN + row]
+        x_i = p[P_ROW_X + row] + sign * p[P_XIC] + p[P_ROW_SHIFT + row]
+        x_o = p[P_ROW_X + row] + sign * p[P_XOC]
+        for j in range(Z):
+            o = BALLS + BALL_SIZE * (row * Z + j)
+            for i in range(3):
+                E += 0.5 * m_b * y[o + 3 + i] ** 2 + 0.5 * J_b * y[o + 6 + i] ** 2
+            # Hertz potential: integral of K delta^1.5 = (2/5) K delta^2.5 (PHYSICS.md §2)
+            for inner in (True, False):
+                if inner:
+                    rp0, rp1, rp2 = y[RING], y[RING + 1], y[RING + 2]
+                    ty, tz, r_c, x_c, f = th_y, th_z, p[P_RIC], x_i, p[P_FI]
+                else:
+                    rp0, rp1, rp2 = 0.0, 0.0, 0.0
+                    ty, tz, r_c, x_c, f = 0.0, 0.0, p[P_ROC], x_o, p[P_FO]
+                e0, e1, e2 = y[o] - rp0, y[o + 1] - rp1, y[o + 2] - rp2
+                l1 = e1 - tz * e0
+                l2 = e2 + ty * e0
+                psi = math.atan2(l2, l1)
+                cl0, cl1, cl2 = x_c, r_c * math.cos(psi), r_c * math.sin(psi)
+                k0 = cl0 + ty * cl2 - tz * cl1
+                k1 = cl1 + tz * cl0
+                k2 = cl2 - ty * cl0
+                dist = math.sqrt((e0 - k0) ** 2 + (e1 - k1) ** 2 + (e2 - k2) ** 2)
+                delta = dist - (f - 0.5) * D
+                if delta > 0.0:
+                    alpha = math.asin(max(-1.0, min(1.0, (e0 - k0) / dist)))
+                    Rx, Ry = race_curvature(D, f, p[P_DM], alpha, inner)
+                    K, _, _, _ = hertz_constants(Rx, Ry, p[P_EI] if inner else p[P_EO])
+                    E += 0.4 * K * delta ** 2.5
     return E

@@ -18,10 +18,10 @@ import numpy as np
 
 from . import integrator as I
 from . import programmes as prog
-from .bodies import IP_KIND, KIND_BEARING, P_GX, Model, build_model
+from .bodies import IP_KIND, KIND_BEARING, P_GX, P_ROW_SIGN, P_ROW_X, Model, build_model
 from .rhs import diag_size, rhs
-from .state import (ANGLES, BALL_SIZE, BALLS, RING, absolute_tolerances, cage_offset,
-                    error_weights)
+from .state import (ANGLES, BALL_SIZE, BALLS, CAGE_SIZE, RING, absolute_tolerances,
+                    cage_offset, error_weights)
 
 
 INTERRUPTED = -2
@@ -46,9 +46,10 @@ def _external_radial(case, model: Model, t=0.0):
     return fy, fz
 
 
-def static_solution(case, model: Model, centrifugal=True, t=0.0):
+def static_solution(case, model: Model, centrifugal=True, t=0.0, share=None):
     """Quasi-static equilibrium at the programme values at t (quasistatic.py).
 
+    share: loads of one row of a pair, dict(Fa=..., scale=...) (see `pair_static`).
     Held DOFs (operating.inner_ring_held): "tilt" keeps the tilts at zero; "axial" holds
     the ring at the axial position the axial load alone gives (a position-controlled
     preload) and finds the axial reaction of the shaft under the other loads
@@ -74,6 +75,13 @@ def static_solution(case, model: Model, centrifugal=True, t=0.0):
                                 mat.rings.poisson_ratio(T), Fa=Fa, **{**kw, **over})
 
     Fa = model.programme(prog.AXIAL_LOAD, t)
+    if share is not None:
+        kw["Fr"] *= share["scale"]
+        kw["My"] = kw["Mz"] = 0.0
+        kw["tilt"] = False
+        if share.get("x_hold") is not None and kw["Fr"] > 0.0:
+            return _solve_held_axial(solve, share["Fa"], share["x_hold"], kw["Fr"])
+        return solve(share["Fa"])
     if "axial" not in held:
         return solve(Fa)
     x_hold = solve(Fa, Fr=0.0, My=0.0, Mz=0.0).displacement[0]
@@ -125,6 +133,34 @@ def _solve_held_axial(solve, Fa, x_hold, load):
     return res
 
 
+def pair_static(case, model: Model, centrifugal=True, t=0.0):
+    """Static state of a preloaded pair: each row carries half the radial load. Without
+    external thrust the shaft stays axially centred and each row is held at its preload
+    approach x_p (exact for equal rows); with a thrust Fa, row r carries Fp + s_r Fa / 2
+    (equal rows share a thrust change evenly, an approximation). Moments are not shared
+    out (they start as a transient). Returns (per-row results, shaft u)."""
+    from cagebench.config import ConfigError
+
+    Fp = case.operating.preload
+    Fa = model.programme(prog.AXIAL_LOAD, t)
+    x_p = model.info["preload_shift_m"]
+    tandem = case.bearing.arrangement == "tandem"
+    out, u = [], np.zeros(5)
+    for r in range(model.n_rows):
+        s_r = model.p[P_ROW_SIGN + r]
+        Fa_r = 0.5 * Fa if tandem else max(Fp + s_r * 0.5 * Fa, 0.05 * Fp)
+        share = dict(Fa=Fa_r, scale=0.5, x_hold=x_p if (Fa == 0.0 and not tandem) else None)
+        try:
+            qs = static_solution(case, model, centrifugal, t, share=share)
+        except ConfigError:
+            share["x_hold"] = None
+            qs = static_solution(case, model, centrifugal, t, share=share)
+        out.append(qs)
+        u[0] += (qs.displacement[0] if tandem else s_r * (qs.displacement[0] - x_p)) / model.n_rows
+        u[1:3] += qs.displacement[1:3] / model.n_rows
+    return out, u
+
+
 def static_carry_check(case):
     """ConfigError if the quasi-static solver finds no equilibrium at the largest loads."""
     from cagebench.config import ConfigError
@@ -134,41 +170,63 @@ def static_carry_check(case):
                             for r in model.tab[ch, :model.rows[ch]]})
     for t in times:
         try:
-            static_solution(case, model, centrifugal=False, t=t)
+            if model.n_rows == 2:
+                pair_static(case, model, centrifugal=False, t=t)
+            else:
+                static_solution(case, model, centrifugal=False, t=t)
         except RuntimeError as e:
             raise ConfigError("operating", f"loads at t = {t} s",
                               f"loads the bearing can carry statically ({e})") from None
 
 
 def initial_state(case, model: Model, start: str | None = None) -> tuple[np.ndarray, dict]:
-    """State vector at t = 0 and a record of how it was built."""
+    """State vector at t = 0 and a record of how it was built.
+
+    equilibrium: ball centres, ring displacement from the quasi-static solver (a pair:
+    `pair_static`); balls and cage orbit at the kinematic cage speed of the mean static
+    contact angle, balls spin about X at the kinematic rolling speed (no pitch, hence no
+    gyroscopic moment to carry). rest: static positions, no speeds.
+    """
     start = start or case.simulation.start
     b = case.bearing
     D, dm, Z = b.ball_diameter, b.pitch_diameter, b.n_balls
     y = np.zeros(model.size)
     w_i, w_o = model.programme(prog.INNER_SPEED, 0.0), model.programme(prog.OUTER_SPEED, 0.0)
     spinning = start == "equilibrium" and (w_i != 0.0 or w_o != 0.0)
-    qs = static_solution(case, model, centrifugal=spinning)
-    y[RING:RING + 5] = qs.displacement
-    loaded = (qs.Q_i > 0) | (qs.Q_o > 0)
-    alpha = float(np.mean(0.5 * (qs.alpha_i + qs.alpha_o)[loaded])) if loaded.any() else b.free_contact_angle
+    if model.n_rows == 1:
+        rows_qs, u = [static_solution(case, model, centrifugal=spinning)], None
+        u = rows_qs[0].displacement
+    else:
+        rows_qs, u = pair_static(case, model, centrifugal=spinning)
+    y[RING:RING + 5] = u
+    Qi = np.concatenate([q.Q_i for q in rows_qs])
+    Qo = np.concatenate([q.Q_o for q in rows_qs])
+    a_mean = np.concatenate([0.5 * (q.alpha_i + q.alpha_o) for q in rows_qs])
+    loaded = (Qi > 0) | (Qo > 0)
+    alpha = float(np.mean(a_mean[loaded])) if loaded.any() else b.free_contact_angle
     gamma = D * math.cos(alpha) / dm
     w_c = 0.5 * (w_i * (1 - gamma) + w_o * (1 + gamma))       # seed 003 / Harris ch. 8
     w_roll = dm / (2 * D) * (1 - gamma * gamma) * (w_o - w_i)   # relative to the cage, about X
-    for j in range(Z):
-        o = BALLS + BALL_SIZE * j
-        bc = qs.ball_center[j]
-        y[o:o + 3] = bc
+    c_first = cage_offset(Z, model.n_rows)
+    for r, qs in enumerate(rows_qs):
+        X_r, s_r = model.p[P_ROW_X + r], model.p[P_ROW_SIGN + r]
+        for j in range(Z):
+            o = BALLS + BALL_SIZE * (r * Z + j)
+            bc = qs.ball_center[j].copy()
+            bc[0] = X_r + s_r * bc[0]                  # a mirrored row, at its place on the shaft
+            y[o:o + 3] = bc
+            if start == "equilibrium":
+                y[o + 3:o + 6] = (0.0, -w_c * bc[2], w_c * bc[1])
+                y[o + 6:o + 9] = (w_c + w_roll, 0.0, 0.0)
+        c0 = c_first + CAGE_SIZE * r
+        y[c0] = X_r
         if start == "equilibrium":
-            y[o + 3:o + 6] = (0.0, -w_c * bc[2], w_c * bc[1])
-            y[o + 6:o + 9] = (w_c + w_roll, 0.0, 0.0)
-    c0 = cage_offset(Z)
-    if start == "equilibrium":
-        y[c0 + 9] = w_c
+            y[c0 + 9] = w_c
     y[ANGLES:ANGLES + 2] = 0.0
-    record = dict(start=start, cage_speed_kinematic=w_c, mean_contact_angle=alpha,
-                  static_residual=qs.residual, static_Q_inner=qs.Q_i.tolist(),
-                  static_Q_outer=qs.Q_o.tolist())
+    record = dict(start=start, cage_speed_start=w_c, mean_contact_angle=alpha,
+                  static_residual=max(q.residual for q in rows_qs), static_Q_inner=Qi.tolist(),
+                  static_Q_outer=Qo.tolist(),
+                  axial_reaction=rows_qs[0].info.get("axial_reaction"), rows=model.n_rows)
     return y, record
 
 
@@ -177,7 +235,7 @@ def tolerances(case, model: Model, rtol=None, atol=None):
     w = max(abs(v) for v in (model.tab[0, :model.rows[0], 1].tolist()
                             + model.tab[1, :model.rows[1], 1].tolist() + [100.0]))
     atol_v = absolute_tolerances(model.n_balls, model.n_modes, atol or sim.atol,
-                                 b.ball_diameter, w * 0.5 * b.pitch_diameter, w)
+                                 b.ball_diameter, w * 0.5 * b.pitch_diameter, w, model.n_rows)
     return (rtol or sim.rtol), atol_v
 
 
@@ -190,11 +248,11 @@ def integrate(model: Model, y0, t_end, rtol, atol, dt_sample, *, chunk_steps=200
     n = y0.shape[0]
     y = y0.astype(float).copy()
     bearing = model.ip[IP_KIND] == KIND_BEARING
-    nd = diag_size(model.n_balls) if bearing else 1
+    nd = diag_size(model.n_balls, model.n_rows) if bearing else 1
     diag = np.zeros(nd)
     k1 = np.empty(n)
     rhs(0.0, y, k1, model.p, model.ip, model.tab, model.rows, diag)
-    weight = error_weights(model.n_balls, model.n_modes) if bearing else np.ones(n)
+    weight = error_weights(model.n_balls, model.n_modes, model.n_rows) if bearing else np.ones(n)
     if np.isscalar(atol):
         atol = np.full(n, float(atol))
     st = I.new_stats(0.0, h0, 0)

@@ -2,14 +2,15 @@
 
     [ring]   inner ring x, y, z, theta_y, theta_z, then their rates     (10)
     [angles] inner ring spin angle phi_i, outer ring spin angle phi_o     (2)
-    [balls]  per ball: centre (3), velocity (3), angular velocity (3)   (9 Z)
-    [cage]   centre (3), angles phi_c, beta_y, beta_z (3),
-             velocity (3), angular velocity (3)                          (12)
-    [modal]  cage modal coordinates q (n_modes), then q' (n_modes)       (2 n)
+    [balls]  per ball: centre (3), velocity (3), angular velocity (3)   (9 Z R)
+    [cage]   per row: centre (3), angles phi_c, beta_y, beta_z (3),
+             velocity (3), angular velocity (3)                          (12 R)
+    [modal]  per row: cage modal coordinates q (n_modes), then q'        (2 n R)
     [acc]    running integrals for wear and friction power (N_ACC), not
              error-controlled: they do not feed back into the motion
 
-Inertial frame: X the bearing axis. The cage angles are a large spin phi_c about X
+Z balls per row, R rows (1, or 2 for a pair on one shaft; row r holds balls
+r Z ... (r + 1) Z - 1). Inertial frame: X the bearing axis. The cage angles are a large spin phi_c about X
 followed by small tilts (beta_y, beta_z) about Y and Z (docs/dynamics.md).
 """
 from __future__ import annotations
@@ -31,20 +32,21 @@ ACC_POCKET_POWER = 3  # int friction power in the pockets dt              [J]
 N_ACC = 4
 
 
-def cage_offset(n_balls: int) -> int:
-    return BALLS + BALL_SIZE * n_balls
+def cage_offset(n_balls: int, n_rows: int = 1) -> int:
+    """Start of the cage block; row r's cage is at cage_offset + CAGE_SIZE r."""
+    return BALLS + BALL_SIZE * n_balls * n_rows
 
 
-def modal_offset(n_balls: int) -> int:
-    return cage_offset(n_balls) + CAGE_SIZE
+def modal_offset(n_balls: int, n_rows: int = 1) -> int:
+    return cage_offset(n_balls, n_rows) + CAGE_SIZE * n_rows
 
 
-def acc_offset(n_balls: int, n_modes: int) -> int:
-    return modal_offset(n_balls) + 2 * n_modes
+def acc_offset(n_balls: int, n_modes: int, n_rows: int = 1) -> int:
+    return modal_offset(n_balls, n_rows) + 2 * n_modes * n_rows
 
 
-def state_size(n_balls: int, n_modes: int = 0) -> int:
-    return acc_offset(n_balls, n_modes) + N_ACC
+def state_size(n_balls: int, n_modes: int = 0, n_rows: int = 1) -> int:
+    return acc_offset(n_balls, n_modes, n_rows) + N_ACC
 
 
 def ball_slice(j: int, part: str = "all") -> slice:
@@ -54,36 +56,39 @@ def ball_slice(j: int, part: str = "all") -> slice:
     return slice(o + k, o + (9 if part == "all" else k + 3))
 
 
-def error_weights(n_balls: int, n_modes: int) -> np.ndarray:
+def error_weights(n_balls: int, n_modes: int, n_rows: int = 1) -> np.ndarray:
     """1 for error-controlled components, 0 for the running integrals."""
-    w = np.ones(state_size(n_balls, n_modes))
-    w[acc_offset(n_balls, n_modes):] = 0.0
+    w = np.ones(state_size(n_balls, n_modes, n_rows))
+    w[acc_offset(n_balls, n_modes, n_rows):] = 0.0
     return w
 
 
 def absolute_tolerances(n_balls: int, n_modes: int, atol: float, length: float,
-                        speed: float, rate: float) -> np.ndarray:
+                        speed: float, rate: float, n_rows: int = 1) -> np.ndarray:
     """Per-component absolute tolerance: atol times a scale of that kind of quantity.
 
     length [m] for positions, speed [m/s] for velocities, rate [rad/s] for angular
     rates; angles use atol itself (radians), modal coordinates `length`.
     """
-    n = state_size(n_balls, n_modes)
+    n = state_size(n_balls, n_modes, n_rows)
     a = np.full(n, atol * length)
     a[3:5] = atol * length / 0.01           # ring tilts [rad]: length over 10 mm
     a[RING_RATE:RING_RATE + 3] = atol * speed
     a[RING_RATE + 3:RING_RATE + 5] = atol * speed / 0.01
     a[ANGLES:ANGLES + 2] = atol
-    for j in range(n_balls):
+    for j in range(n_balls * n_rows):
         o = BALLS + BALL_SIZE * j
         a[o + 3:o + 6] = atol * speed
         a[o + 6:o + 9] = atol * rate
-    c = cage_offset(n_balls)
-    a[c + 3] = atol
-    a[c + 4:c + 6] = atol * length / 0.01
-    a[c + 6:c + 9] = atol * speed
-    a[c + 9:c + 12] = atol * rate
-    m = modal_offset(n_balls)
-    a[m + n_modes:m + 2 * n_modes] = atol * speed
-    a[acc_offset(n_balls, n_modes):] = 1.0
+    for r in range(n_rows):
+        c = cage_offset(n_balls, n_rows) + CAGE_SIZE * r
+        a[c + 3] = atol
+        a[c + 4:c + 6] = atol * length / 0.01
+        a[c + 6:c + 9] = atol * speed
+        a[c + 9:c + 12] = atol * rate
+    m = modal_offset(n_balls, n_rows)
+    for r in range(n_rows):
+        o = m + 2 * n_modes * r
+        a[o + n_modes:o + 2 * n_modes] = atol * speed
+    a[acc_offset(n_balls, n_modes, n_rows):] = 1.0
     return a

@@ -3,8 +3,8 @@ stress recovery. See docs/fe.md."""
 from .assembly import (body_load, centrifugal_load, elastic_basis, lame_parameters, mass,
                        rigid_body_modes, scalar_mass, stiffness, surface_load, volume)
 from .mesh_io import FEMesh, from_gmsh_model, jacobian_range, read_gmsh
-from .solvers import (FreeBody, count_rigid_modes, default_shift, determinate_supports, factorize,
-                      free_modes, inertia_relief_solve, pardiso_available)
+from .solvers import (FreeBody, count_rigid_modes, default_shift, determinate_supports,
+                      factorize, free_modes, inertia_relief_solve, pardiso_available)
 from .stress import (equivalent_strain, gradient_operators, nodal_stress,
                      strain_from_stress, stress_recovery_operator, von_mises)
 

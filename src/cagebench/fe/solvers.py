@@ -44,10 +44,17 @@ class Factorization:
         return spla.LinearOperator((n, n), matvec=self.solve, matmat=self.solve, dtype=float)
 
 
+_PARDISO_ERRORS = {-1: "input inconsistent", -2: "not enough memory",
+                   -3: "reordering problem", -4: "zero pivot: matrix singular or, for "
+                   "mtype 2, not positive definite (free body not supported?)",
+                   -7: "diagonal matrix is singular", -8: "32-bit integer overflow"}
+
+
 class PardisoFactorization(Factorization):
     backend = "pardiso"
 
-    def __init__(self, A, symmetric: bool, positive_definite: bool = False):
+    def __init__(self, A, symmetric: bool, positive_definite: bool = False,
+                 refine_steps: int = 0):
         from pypardiso import PyPardisoSolver
 
         pardiso_available()
@@ -62,6 +69,11 @@ class PardisoFactorization(Factorization):
         self._ja = self._A.indices.astype(np.int32) + 1
         self._alive = True
         self._call(12, np.zeros((A.shape[0], 1)))      # analysis + numerical factorisation
+        # phase 12 filled iparm with MKL's defaults (iparm[0] = 1), which include up to 2
+        # iterative-refinement steps per solve, each costing a full extra solve; for
+        # these SPD/symmetric systems they do not change the solution (measured: 1e-12)
+        self._solver.iparm[0] = 1
+        self._solver.iparm[7] = refine_steps
 
     def _call(self, phase, b):
         """One PARDISO call (pypardiso's _call_pardiso without its per-call index copies)."""
@@ -83,8 +95,9 @@ class PardisoFactorization(Factorization):
                        ctypes.byref(ctypes.c_int32(0)), b.ctypes.data_as(f64),
                        x.ctypes.data_as(f64), ctypes.byref(err))
         if err.value != 0:
-            raise RuntimeError(f"PARDISO phase {phase} failed with error {err.value} "
-                               f"(mtype {s.mtype}, n = {self.shape[0]})")
+            what = _PARDISO_ERRORS.get(err.value, "see the MKL PARDISO error codes")
+            raise RuntimeError(f"PARDISO phase {phase} failed with error {err.value} ({what}; "
+                               f"mtype {s.mtype}, n = {self.shape[0]})")
         return x
 
     def solve(self, b):
@@ -98,6 +111,10 @@ class PardisoFactorization(Factorization):
         if getattr(self, "_alive", False):
             self._call(-1, np.zeros((self.shape[0], 1)))   # release all internal memory
             self._alive = False
+            try:                                            # and MKL's buffer pool
+                self._solver.libmkl.mkl_free_buffers()
+            except AttributeError:
+                pass
 
     def __del__(self):
         try:
@@ -140,11 +157,13 @@ def pardiso_available() -> bool:
 
 
 def factorize(A, backend: str = "auto", symmetric: bool | None = None,
-              positive_definite: bool = False) -> Factorization:
+              positive_definite: bool = False, refine_steps: int = 0) -> Factorization:
     """Factor sparse square A once: backend "pardiso" (MKL), "superlu", or "auto".
 
     ``symmetric`` (detected if None) factors the upper triangle, ``positive_definite``
-    then uses Cholesky (PARDISO mtype 2) instead of Bunch–Kaufman (mtype −2)."""
+    then uses Cholesky (PARDISO mtype 2) instead of Bunch–Kaufman (mtype −2).
+    ``refine_steps``: PARDISO iterative-refinement steps per solve (MKL's default 2
+    triples the solve cost; 0 here)."""
     from cagebench.config import ConfigError
 
     if backend not in ("auto", "pardiso", "superlu"):
@@ -155,7 +174,8 @@ def factorize(A, backend: str = "auto", symmetric: bool | None = None,
     if backend == "pardiso":
         if symmetric is None:
             symmetric = _is_symmetric(A)
-        return PardisoFactorization(A, symmetric, positive_definite and symmetric)
+        return PardisoFactorization(A, symmetric, positive_definite and symmetric,
+                                    refine_steps)
     if symmetric is None:
         symmetric = _is_symmetric(A)
     return SuperLUFactorization(A, symmetric and positive_definite)

@@ -95,7 +95,7 @@ def build_flexbody(case, out_dir=None, n_modes: int = N_MODES, temperature_c=Non
         out.mkdir(parents=True, exist_ok=True)
         write_flexbody(body, out / "flexbody.h5", material=mat)
         if write_vtu:
-            write_modes_vtu(body, out / "modes.vtu")
+            write_modes_vtu(body, out / "modes.vtu", n_modes=len(body.normal_mode_frequencies_hz))
         summary = modes_summary(body, elapsed_s=round(time.perf_counter() - t0, 3),
                                 peak_rss_mb=round(peak_rss_mb(), 1), mesh=str(path),
                                 case=case.name)

@@ -61,7 +61,8 @@ def block_krylov_modes(model, start, n_modes: int = N_MODES, tol: float = MODE_T
     to the rigid modes, e.g. the static attachment modes. Each step applies A to the
     ``block`` lowest unconverged Ritz vectors; stops when every wanted Ritz pair has
     ‖θ A φ − φ‖_M < tol, the residual of the inverse problem (Parlett, The Symmetric Eigenvalue Problem, §11 / §13).
-    Returns (freqs_hz, Φ M-orthonormal, info).
+    Returns (freqs_hz, Φ M-orthonormal, info, space): space = the Krylov basis Q, MQ and
+    the projected QᵀKQ, QᵀMQ and Ritz coefficients Y (for ritz_in_space).
     """
     K, M, solver = model.K, model.M, model.solver
     block = block or n_modes + 6
@@ -74,24 +75,27 @@ def block_krylov_modes(model, start, n_modes: int = N_MODES, tol: float = MODE_T
     Q, MQ, KQ = (np.empty((K.shape[0], cap)) for _ in range(3))   # filled column-wise
     m = Q0.shape[1]
     Q[:, :m], MQ[:, :m], KQ[:, :m] = Q0, M @ Q0, K @ Q0
+    Kq, Mq = Q0.T @ KQ[:, :m], Q0.T @ MQ[:, :m]                   # grown block-wise below
     history = []
     for it in range(max_blocks):
-        Kq, Mq = Q[:, :m].T @ KQ[:, :m], Q[:, :m].T @ MQ[:, :m]
         theta, Y = sla.eigh(0.5 * (Kq + Kq.T), 0.5 * (Mq + Mq.T))
-        Y = Y[:, :block]
-        Phi = Q[:, :m] @ Y
-        AP = solver.solve(MQ[:, :m] @ Y)                         # A φ ≈ φ / θ
+        Yb = Y[:, :block]
+        Phi = Q[:, :m] @ Yb
+        AP = solver.solve(MQ[:, :m] @ Yb)                        # A φ ≈ φ / θ
         R = AP[:, :n_modes] * theta[:n_modes] - Phi[:, :n_modes]
         res = np.sqrt(np.einsum("ik,ik->k", R, M @ R))       # ‖θ A φ − φ‖_M, ‖φ‖_M = 1
         history.append(float(res.max()))
         if res.max() < tol:
             freqs = np.sqrt(theta[:n_modes]) / (2 * np.pi)
-            return freqs, Phi[:, :n_modes], {"iterations": it + 1, "subspace": m,
-                                             "max_residual": float(res.max()),
-                                             "residual_history": history}
+            info = {"iterations": it + 1, "subspace": m, "max_residual": float(res.max()),
+                    "residual_history": history}
+            space = {"Q": Q[:, :m], "MQ": MQ[:, :m], "Kq": Kq, "Mq": Mq, "Y": Y[:, :n_modes]}
+            return freqs, Phi[:, :n_modes], info, space
         W = _m_orthonormalise_against(AP, Q[:, :m], MQ[:, :m], M)
         k = W.shape[1]
         Q[:, m:m + k], MQ[:, m:m + k], KQ[:, m:m + k] = W, M @ W, K @ W
+        Kq = np.block([[Kq, Q[:, :m].T @ KQ[:, m:m + k]], [KQ[:, m:m + k].T @ Q[:, :m], W.T @ KQ[:, m:m + k]]])
+        Mq = np.block([[Mq, Q[:, :m].T @ MQ[:, m:m + k]], [MQ[:, m:m + k].T @ Q[:, :m], W.T @ MQ[:, m:m + k]]])
         m += k
     raise RuntimeError(f"free-free modes: block Krylov iteration did not converge in {max_blocks} "
                        f"blocks (relative residuals {history} > {tol:.0e})")
@@ -118,6 +122,24 @@ def ritz_orthonormalise(V, K, M, tol: float = DEPENDENCY_TOL):
                            "the basis is not free of rigid-body motion")
     coeff = scale[:, None] * (T @ Y)
     return V @ coeff, lam, int((~keep).sum())
+
+
+def ritz_in_space(space, X, tol: float = DEPENDENCY_TOL):
+    """ritz_orthonormalise of V = [Φ, X] done in the Krylov space Q ⊇ span V (V = Q C,
+    C = [Y, Qᵀ M X]): only small matrices and one n × m product. Returns Ψ, Λ, n_dropped."""
+    Q, MQ, Kq, Mq = space["Q"], space["MQ"], space["Kq"], space["Mq"]
+    C = np.hstack([space["Y"], np.linalg.solve(Mq, MQ.T @ X)])
+    Kr, Mr = C.T @ Kq @ C, C.T @ Mq @ C
+    scale = 1.0 / np.sqrt(np.diag(Mr))
+    Kr, Mr = Kr * np.outer(scale, scale), Mr * np.outer(scale, scale)
+    s, U = np.linalg.eigh(0.5 * (Mr + Mr.T))
+    keep = s > tol * s.max()
+    T = U[:, keep] / np.sqrt(s[keep])
+    lam, Y = np.linalg.eigh(T.T @ (0.5 * (Kr + Kr.T)) @ T)
+    if lam[0] <= 0:
+        raise RuntimeError(f"reduced eigenproblem: non-positive eigenvalue {lam[0]:.3e}: "
+                           "the basis is not free of rigid-body motion")
+    return Q @ (C @ (scale[:, None] * (T @ Y))), lam, int((~keep).sum())
 
 
 def rotating_matrices(Psi, scalar_mass):
@@ -166,10 +188,10 @@ def reduce(model, n_modes: int = N_MODES, frequency_limit_hz: float = FREQUENCY_
     with step("attachment and centrifugal modes"):
         X = static_modes(model)
     with step("free-free modes"):
-        f_normal, Phi, info = block_krylov_modes(model, X, n_modes)
+        f_normal, Phi, info, space = block_krylov_modes(model, X, n_modes)
     with step("M-orthonormalise"):
-        Psi, lam, n_dropped = ritz_orthonormalise(np.hstack([Phi, X]), model.K, model.M)
-        del Phi, X
+        Psi, lam, n_dropped = ritz_in_space(space, X)
+        del Phi, X, space
         S, G = rotating_matrices(Psi, model.scalar_mass)
         c = Psi.T @ model.centrifugal
         P, Pc = pocket_maps(model, Psi)
