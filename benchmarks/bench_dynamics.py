@@ -39,7 +39,8 @@ def main(argv=None) -> int:
     revs = s["inner_speed_rpm_mean"] / 60.0 * args.t_end
     load = os.getloadavg()
     print(f"case {case.name}: {args.t_end} s simulated = {revs:.1f} shaft revolutions")
-    print(f"wall {wall:.2f} s (target <= {args.target_s} s), import + compile/cache {compile_s:.2f} s, "
+    print(f"wall {wall:.2f} s (target <= {args.target_s} s; start {wall - s['integration_s']:.2f} s, "
+          f"integration {s['integration_s']:.2f} s), import + compile/cache {compile_s:.2f} s, "
           f"load average {load[0]:.2f}")
     print(f"cost per shaft revolution {wall / revs * 1e3:.1f} ms; steps {s['steps']}, "
           f"rejected {s['rejected_steps']}, RHS evaluations {s['rhs_evaluations']}, "

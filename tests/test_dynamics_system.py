@@ -72,14 +72,17 @@ def _initial_contacts(case):
 
 
 def test_initial_contacts_match_the_quasi_static_solver():
-    # pure thrust: the ring moves axially only, both models share the same geometry exactly
-    case = case_6208("operating.radial_load_n=0.0", "simulation.gravity_m_s2=0.0")
+    # pure thrust, no speed: the ring moves axially only, both models share the geometry
+    # exactly (the start is refined on the dynamic model itself: it must not move)
+    case = case_6208("operating.radial_load_n=0.0", "simulation.gravity_m_s2=0.0",
+                     "operating.inner_speed_rpm=0.0")
     model, qs, Qi, Qo, ai = _initial_contacts(case)
     assert np.allclose(Qi, qs.Q_i, rtol=1e-6)
     assert np.allclose(Qo, qs.Q_o, rtol=1e-6)
     assert np.allclose(ai, qs.alpha_i, atol=1e-8)
-    # combined load (A1): the quasi-static model keeps each ball in its nominal azimuthal
-    # plane, the dynamics uses the exact groove torus: a second-order difference
+    # combined load at speed (A1): the quasi-static model keeps each ball in its nominal
+    # azimuthal plane and takes F_c at d_m/2 and the free-angle cage speed; the dynamics
+    # uses the exact torus, the ball's radius and the operating-angle cage speed
     model, qs, Qi, Qo, ai = _initial_contacts(case_6208())
     assert np.allclose(Qi, qs.Q_i, rtol=0.01)
     assert np.allclose(Qo, qs.Q_o, rtol=0.01)
@@ -239,3 +242,19 @@ def test_preloaded_pair_shares_the_preload():
     assert np.all(alpha > math.radians(15.0))                  # the preload raises alpha above 15
     shaft_acc = dy[RING_RATE:RING_RATE + 3] * model.p[P_M_RING]
     assert np.all(np.abs(shaft_acc) < 1e-6 * 40.0)
+
+
+def test_cage_follows_a_speed_programme():
+    # seed 002 speed change, compressed: 16 000 r/min falling at 100 000 r/min per second for
+    # 10 ms under a heavy radial load; the cage tracks 1/2 n_i(t) (1 - D/d_m) (alpha = 0)
+    case = case_6208("operating.inner_speed_rpm=[[0.0, 16000.0], [0.01, 15000.0]]",
+                     "operating.axial_load_n=0.0", "operating.radial_load_n=4000.0")
+    r = simulate(case, None, t_end=0.01, progress_bar=False)
+    D, dm = case.bearing.ball_diameter, case.bearing.pitch_diameter
+    n_i = r.d(R.DG_SPEED_INNER) * 30 / math.pi
+    assert n_i[-1] == pytest.approx(15000.0)
+    kin = 0.5 * n_i * (1 - D / dm)
+    n_c = r.cage_omega[:, 0] * 30 / math.pi
+    late = r.t > 0.006
+    assert np.mean(n_c[late]) == pytest.approx(np.mean(kin[late]), rel=0.01)
+    assert np.mean(n_c[r.t < 0.004]) > np.mean(n_c[late]) + 30.0      # it did slow down

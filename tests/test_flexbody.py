@@ -228,3 +228,75 @@ def test_fit_sphere():
     c, r = fit_sphere(np.array([1.0, 2.0, 3.0]) + 4.5 * v / np.linalg.norm(v, axis=1, keepdims=True))
     np.testing.assert_allclose(c, [1, 2, 3], atol=1e-12)
     assert r == pytest.approx(4.5)
+
+
+def test_mesh_study_selection_rule():
+    """Coarsest mesh within 1 % (ten frequencies) and 3 % (peak stress) of the finest."""
+    import importlib.util
+    from pathlib import Path
+
+    spec = importlib.util.spec_from_file_location(
+        "mesh_study", Path(__file__).resolve().parents[1] / "benchmarks" / "mesh_study.py")
+    study = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(study)
+    rows = [{"size_mm": 2.0, "frequencies_hz": [101.5] * 10, "von_mises_max_mpa": 30.0},
+            {"size_mm": 1.5, "frequencies_hz": [100.9] * 10, "von_mises_max_mpa": 30.5},
+            {"size_mm": 1.0, "frequencies_hz": [100.2] * 10, "von_mises_max_mpa": 31.2},
+            {"size_mm": 0.5, "frequencies_hz": [100.0] * 10, "von_mises_max_mpa": 31.3}]
+    assert study.choose(rows)["size_mm"] == 1.5          # 2.0 fails on frequency (1.5 %)
+    rows[1]["von_mises_max_mpa"] = 29.0                  # now 1.5 fails on stress (7 %)
+    assert study.choose(rows)["size_mm"] == 1.0
+
+
+def test_retained_system_spin_softening_lowers_in_plane_frequency(ring):
+    """Rotating free ring, in-plane n = 2 pair in the rotating frame without stress stiffening:
+    ω² = ω_n² − Ω² S ± gyroscopic splitting; the undamped eigenvalues of the retained system
+    reproduce the classical pair ω_n·sqrt(1 + (G Ω/ω_n)² − S Ω²/ω_n²) ± G Ω."""
+    _, body = ring
+    import dataclasses
+
+    b = dataclasses.replace(body, damping_ratio=np.zeros(body.n_coordinates))
+    shapes = b.mode_shapes.astype(float)[:, :, :8]
+    a, c = np.flatnonzero((shapes[:, 0] ** 2).sum(0) / (shapes**2).sum((0, 1)) < 0.05)[:2]
+    Omega = 0.1 * 2 * np.pi * b.frequencies_hz[a]
+    sys = b.retained_system(Omega)
+    idx = [a, c]
+    K2, C2 = sys["stiffness"][np.ix_(idx, idx)], sys["damping"][np.ix_(idx, idx)]
+    A = np.block([[np.zeros((2, 2)), np.eye(2)], [-K2, -C2]])
+    w = np.sort(np.abs(np.linalg.eigvals(A).imag))[::2]
+    wn, g, s = np.sqrt(b.eigenvalues[a]), abs(b.gyroscopic[a, c]), b.spin_softening[a, a]
+    root = np.sqrt(wn**2 - s * Omega**2 + (g * Omega) ** 2)
+    np.testing.assert_allclose(w, [root - g * Omega, root + g * Omega], rtol=1e-4)   # pair not exactly degenerate
+
+
+def test_von_mises_envelope_in_blocks_equals_direct(pocketed):
+    _, _, body = pocketed
+    rng = np.random.default_rng(3)
+    Q = rng.standard_normal((body.n_coordinates, 7)) * 1e-4
+    vmax, when = body.von_mises_envelope(Q, block=1000)
+    direct = np.stack([body.von_mises(Q[:, t]) for t in range(7)], axis=1)
+    np.testing.assert_allclose(vmax, direct.max(axis=1), rtol=1e-12)
+    np.testing.assert_array_equal(when, direct.argmax(axis=1))
+
+
+def test_retained_modes_plus_residual_flexibility_match_full_harmonic_response(pocketed):
+    """Mode acceleration: a ball load at Ω between the 3rd and 4th flexible-mode pairs, with
+    only the coordinates below 3Ω integrated; against the full FE harmonic solve."""
+    import dataclasses
+
+    from cagebench.flexbody.static import full_harmonic, reduced_harmonic
+
+    _, model, body = pocketed
+    f = body.normal_mode_frequencies_hz
+    omega = 2 * np.pi * 0.5 * (f[5] + f[6])
+    limited = dataclasses.replace(body, retained=body.eigenvalues <= (3 * omega) ** 2)
+    assert 6 < limited.retained.sum() < body.n_coordinates - 30
+    F = patch_loads(5, [(1, 3, 40.0)])
+    full, red = full_harmonic(model, omega, F), reduced_harmonic(limited, omega, F)
+    uf, ur = full["pocket_displacements"], red["pocket_displacements"]
+    assert np.abs(ur - uf).max() < 0.02 * np.abs(uf).max()
+    assert red["von_mises"].max() == pytest.approx(full["von_mises"].max(), rel=0.05)
+    # without the residual (quasi-static) part the error is much larger: the check has teeth
+    trunc = limited.pocket_map[:, :, limited.retained] @ (
+        limited.modal_force(F)[limited.retained] / (limited.eigenvalues[limited.retained] - omega**2))
+    assert np.abs(trunc - uf).max() > 5 * np.abs(ur - uf).max()

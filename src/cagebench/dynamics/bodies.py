@@ -261,6 +261,10 @@ def build_model(case, rigid_cage=True, gravity=None) -> Model:
     ip[IP_CAGE_ON] = 1 if rigid_cage else 0
     xs, signs = rows_of(b)
     n_rows = len(signs)
+    if n_rows == 2:          # a shaft carrying two inner rings at x = -+ spacing/2
+        p[P_IT_RING] = 2.0 * p[P_IT_RING] + 2.0 * m_ring * xs[1] ** 2
+        p[P_IX_RING] *= 2.0
+        p[P_M_RING] = m_ring = 2.0 * m_ring
     ip[IP_ROWS] = n_rows
     x_p = preload_shift(case) if n_rows == 2 else 0.0
     for r in range(n_rows):

@@ -144,8 +144,8 @@ def summary_metrics(res) -> dict:
         kannel_bupara_damping_number=kannel_bupara(
             res.model, float(np.mean(Qi[Qi > 0])) if np.any(Qi > 0) else 0.0,
             float(np.mean(fn_pos)) if fn_pos.size else 0.0),
-        elapsed_s=res.stats.get("elapsed_s"), steps=res.stats.get("steps"),
-        rejected_steps=res.stats.get("rejected_steps"),
+        elapsed_s=res.stats.get("elapsed_s"), integration_s=res.stats.get("integration_s"),
+        steps=res.stats.get("steps"), rejected_steps=res.stats.get("rejected_steps"),
         rhs_evaluations=res.stats.get("rhs_evaluations"),
     )
     if res.model.n_rows == 2:

@@ -18,9 +18,11 @@ import numpy as np
 
 from . import integrator as I
 from . import programmes as prog
-from .bodies import IP_KIND, KIND_BEARING, P_GX, P_ROW_SIGN, P_ROW_X, Model, build_model
-from .rhs import diag_size, rhs
-from .state import (ANGLES, BALL_SIZE, BALLS, CAGE_SIZE, RING, absolute_tolerances,
+from .bodies import (IP_CAGE_ON, IP_KIND, IP_RING_FREE, IP_TRACTION, KIND_BEARING, P_DM, P_GX,
+                     P_IT_RING, P_M_BALL, P_M_RING, P_RACE_DAMP, P_ROW_SIGN, P_ROW_X, Model,
+                     build_model)
+from .rhs import DG_BALL_SIZE, DG_GLOBAL, DG_QI, DG_QO, diag_size, rhs
+from .state import (ANGLES, BALL_SIZE, BALLS, CAGE_SIZE, RING, RING_RATE, absolute_tolerances,
                     cage_offset, error_weights)
 
 
@@ -110,7 +112,7 @@ def _solve_held_axial(solve, Fa, x_hold, load):
         if gap(hi) > 0.0:
             break
         lo, hi = hi, 2.0 * hi
-    for _ in range(60):
+    for _ in range(25):
         if math.isfinite(g_lo):
             break
         mid = 0.5 * (lo + hi)
@@ -119,17 +121,14 @@ def _solve_held_axial(solve, Fa, x_hold, load):
             hi = mid
         else:
             lo, g_lo = mid, g_mid
-    else:
-        raise ConfigError("operating.inner_ring_held", ["axial"],
-                          "loads the axially held ring can carry (no quasi-static equilibrium "
-                          f"found near an axial reaction of {hi:.4g} N)")
-    F = brentq(gap, lo, hi, xtol=1e-9 * hi, rtol=1e-12)
+    F = brentq(gap, lo, hi, xtol=1e-9 * hi, rtol=1e-12) if math.isfinite(g_lo) else hi
     res = solve(F)
-    if abs(res.displacement[0] - x_hold) > 1e-9:
-        raise ConfigError("operating.inner_ring_held", ["axial"],
-                          "loads the axially held ring can carry (the quasi-static solver finds "
-                          f"no equilibrium at the held position; nearest: reaction {F:.4g} N)")
     res.info["axial_reaction"] = F
+    if abs(res.displacement[0] - x_hold) > 1e-9:
+        # the quasi-static model has no solution there (a loaded ball at alpha <= 0): the
+        # nearest one is a guess that `refine_static` finishes on the dynamic model
+        res.info["approximate"] = True
+        res.displacement[0] = x_hold
     return res
 
 
@@ -179,6 +178,62 @@ def static_carry_check(case):
                               f"loads the bearing can carry statically ({e})") from None
 
 
+def refine_static(model: Model, y0, w_c, tol=1e-7):
+    """Static equilibrium of the dynamic model itself, from the quasi-static guess y0.
+
+    Traction, cage and damping off; the loaded balls orbit at w_c: unknowns are the free
+    inner-ring DOFs and each loaded ball's axial and radial position in its azimuthal
+    plane; residuals are the ring's force and moment and the balls' axial and radial
+    force m (a + w_c^2 r). Returns (y, max residual / load) or (y0, None) if it fails.
+    """
+    from scipy.optimize import root
+
+    p, ip = model.p.copy(), model.ip.copy()
+    ip[IP_TRACTION], ip[IP_CAGE_ON], p[P_RACE_DAMP] = -1, 0, 0.0
+    nb = model.n_balls * model.n_rows
+    dy = np.zeros_like(y0)
+    diag = np.zeros(diag_size(model.n_balls, model.n_rows))
+    rhs(0.0, y0, dy, p, ip, model.tab, model.rows, diag)
+    k = DG_GLOBAL + DG_BALL_SIZE * np.arange(nb)
+    loaded = np.flatnonzero((diag[k + DG_QI] > 0) & (diag[k + DG_QO] > 0))
+    free = [i for i in range(5) if ip[IP_RING_FREE] & (1 << i)]
+    o = BALLS + BALL_SIZE * loaded
+    psi = np.arctan2(y0[o + 2], y0[o + 1])
+    m_b, m_r, I_t = p[P_M_BALL], p[P_M_RING], p[P_IT_RING]
+    load = max(np.max(diag[k + DG_QI]), 1e-3)
+    L = 1e-6                                          # position unknowns in micrometres
+
+    def state(x):
+        y = y0.copy()
+        y[[RING + i for i in free]] = y0[[RING + i for i in free]] + x[:len(free)] * L
+        ax = x[len(free):len(free) + len(loaded)] * L
+        rad = x[len(free) + len(loaded):] * L
+        r0 = np.hypot(y0[o + 1], y0[o + 2])
+        y[o] = y0[o] + ax
+        y[o + 1], y[o + 2] = (r0 + rad) * np.cos(psi), (r0 + rad) * np.sin(psi)
+        y[o + 3], y[o + 4], y[o + 5] = 0.0, -w_c * y[o + 2], w_c * y[o + 1]
+        return y
+
+    def residual(x):
+        y = state(x)
+        rhs(0.0, y, dy, p, ip, model.tab, model.rows, diag)
+        scale = [m_r] * 3 + [I_t / (0.25 * model.p[P_DM])] * 2
+        ring = [dy[RING_RATE + i] * scale[i] for i in free]
+        r = np.hypot(y[o + 1], y[o + 2])
+        a_r = (dy[o + 4] * y[o + 1] + dy[o + 5] * y[o + 2]) / r
+        return np.concatenate([ring, m_b * dy[o + 3], m_b * (a_r + w_c * w_c * r)]) / load
+
+    x0 = np.zeros(len(free) + 2 * len(loaded))
+    try:
+        sol = root(residual, x0, method="hybr", options=dict(xtol=1e-12))
+    except (ValueError, FloatingPointError):
+        return y0, None
+    err = float(np.max(np.abs(residual(sol.x))))
+    if not np.isfinite(err) or err > tol or err > np.max(np.abs(residual(x0))):
+        return y0, None
+    return state(sol.x), err
+
+
 def initial_state(case, model: Model, start: str | None = None) -> tuple[np.ndarray, dict]:
     """State vector at t = 0 and a record of how it was built.
 
@@ -223,7 +278,13 @@ def initial_state(case, model: Model, start: str | None = None) -> tuple[np.ndar
         if start == "equilibrium":
             y[c0 + 9] = w_c
     y[ANGLES:ANGLES + 2] = 0.0
+    y, refined = refine_static(model, y, w_c if start == "equilibrium" else 0.0)
+    if refined is None and any(q.info.get("approximate") for q in rows_qs):
+        from cagebench.config import ConfigError
+        raise ConfigError("operating.inner_ring_held", list(case.operating.inner_ring_held),
+                          "loads the held inner ring can carry (no static equilibrium found)")
     record = dict(start=start, cage_speed_start=w_c, mean_contact_angle=alpha,
+                  refined_residual=refined,
                   static_residual=max(q.residual for q in rows_qs), static_Q_inner=Qi.tolist(),
                   static_Q_outer=Qo.tolist(),
                   axial_reaction=rows_qs[0].info.get("axial_reaction"), rows=model.n_rows)
@@ -313,6 +374,7 @@ def simulate(case, out_dir=None, t_end=None, rigid_cage=True, progress_bar=True,
             bar.refresh()
     else:
         progress = None
+    wall1 = time.perf_counter()
     try:
         t, Y, DG, stats, status, y_end = integrate(
             model, y0, t_end, rtol_, atol_v, min(sim.sample_interval, t_end),
@@ -320,7 +382,8 @@ def simulate(case, out_dir=None, t_end=None, rigid_cage=True, progress_bar=True,
     finally:
         if bar is not None:
             bar.close()
-    stats["elapsed_s"] = time.perf_counter() - wall0
+    stats["elapsed_s"] = time.perf_counter() - wall0               # start + integration
+    stats["integration_s"] = time.perf_counter() - wall1
     stats["status"] = {I.DONE: "done", -1: "max_steps", INTERRUPTED: "interrupted"}.get(
         status, I.STATUS_TEXT.get(status, str(status)))
     stats.update(rtol=rtol_, atol=float(atol or sim.atol), t_end=t_end)

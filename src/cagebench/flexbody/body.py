@@ -90,6 +90,18 @@ class FlexBody:
         P = self.pocket_map[:, :, r]
         return P @ (self.centrifugal_load[r] / self.eigenvalues[r])
 
+    def retained_system(self, omega: float = 0.0) -> dict:
+        """Matrices of the integrated coordinates at cage speed ω (rad/s):
+        mass I, damping 2ζΩ + 2ωG, stiffness Λ − ω²S, centrifugal load ω²c, pocket map Φ_p,
+        all restricted to ``retained`` (PHYSICS §6)."""
+        r = self.retained
+        lam = self.eigenvalues[r]
+        return {"stiffness": np.diag(lam) - omega**2 * self.spin_softening[np.ix_(r, r)],
+                "damping": np.diag(2 * self.damping_ratio[r] * np.sqrt(lam))
+                + 2 * omega * self.gyroscopic[np.ix_(r, r)],
+                "centrifugal_load": omega**2 * self.centrifugal_load[r],
+                "pocket_map": self.pocket_map[:, :, r]}
+
     # ------------------------------------------------------------ maps
     def modal_force(self, loads) -> np.ndarray:
         """Φ_pᵀ F of patch loads F (Z, 6) in N (interface.pocket_loads splits vectors)."""
@@ -117,6 +129,20 @@ class FlexBody:
         for s in range(0, len(out), block):
             out[s:s + block] = self.stress_shapes[s:s + block].astype(float) @ q
         return out
+
+    def von_mises_envelope(self, Q, block: int = 4096):
+        """Maximum over samples of σ_vm at each surface node for a history Q (n, n_samples):
+        (max (n_s,), sample index (n_s,)). Done in node blocks (block × 6 × n_samples floats),
+        never as the whole (n_s × 6 × n_samples) history (PHYSICS §7)."""
+        Q = np.asarray(Q, dtype=float).reshape(self.n_coordinates, -1)
+        vmax = np.empty(len(self.surface_nodes))
+        when = np.empty(len(self.surface_nodes), dtype=np.int64)
+        for s in range(0, len(vmax), block):
+            sig = np.einsum("ncm,mt->nct", self.stress_shapes[s:s + block].astype(float), Q)
+            vm = von_mises(sig, axis=1)
+            when[s:s + block] = vm.argmax(axis=1)
+            vmax[s:s + block] = vm.max(axis=1)
+        return vmax, when
 
     def von_mises(self, q) -> np.ndarray:
         return von_mises(self.surface_stress(q))

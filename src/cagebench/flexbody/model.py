@@ -5,10 +5,11 @@ inertia relief (PHYSICS §6.2) removes that part of the load and of the response
 
     P = I − M Φ_r Φ_rᵀ   (Φ_r M-orthonormal rigid modes),   K x = P f,   Φ_rᵀ M x = 0.
 
-K is singular; we remove 6 DOFs S chosen so that the 6×6 block Φ_r[S] is well
+K is singular; we hold 6 DOFs S chosen so that the 6×6 block Φ_r[S] is well
 conditioned (pivoted QR). A self-equilibrated load then produces no reaction on S
-(Φ_r[S]ᵀ r_S = 0 ⇒ r_S = 0), so the constrained solution solves K x = P f exactly;
-the rigid part is then projected out with Pᵀ = I − Φ_r Φ_rᵀ M.
+(Φ_r[S]ᵀ r_S = 0 ⇒ r_S = 0), so the supported solution solves K x = P f exactly;
+the rigid part is then projected out with Pᵀ = I − Φ_r Φ_rᵀ M (e.g. MSC Nastran
+"inertia relief", PARAM,INREL; Géradin & Rixen, Mechanical Vibrations, §free structures).
 """
 from __future__ import annotations
 
@@ -94,7 +95,7 @@ def surface_nodes(basis) -> np.ndarray:
 
 @dataclass
 class FullModel:
-    """K, M, loads and interfaces of the free cage at the reference modulus E_ref."""
+    """K(E, ν), M(ρ), loads and pocket interfaces of the free cage."""
 
     femesh: object
     basis: object

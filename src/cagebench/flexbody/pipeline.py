@@ -86,6 +86,7 @@ def build_flexbody(case, out_dir=None, n_modes: int = N_MODES, temperature_c=Non
                   temperature_c=T_body, youngs_modulus_ref=mat.youngs_modulus_ref, progress=bar)
     model.free_memory()
     del model
+    body.attrs["mesh_content_hash"] = _mesher_hash(path)
     if temperature_c is not None and T_fe is None:
         body = flexbody_at_temperature(body, mat, temperature_c)
     summary = None
@@ -119,7 +120,7 @@ def static_case(case, speed_rpm: float, pocket_loads=(), out_dir=None, mesh_dir=
 
     t0 = time.perf_counter()
     mat = case.materials.cage
-    bar = tqdm(total=5, desc="static", unit="step", disable=not progress, leave=False)
+    bar = tqdm(total=6, desc="static", unit="step", disable=not progress, leave=False)
     model, geometry, path = full_model_of_case(case, mesh_dir, temperature_c, progress=False)
     bar.update(1)
     regions = surface_regions(geometry, model.basis.mesh.doflocs.T, model.surface)
@@ -144,6 +145,16 @@ def static_case(case, speed_rpm: float, pocket_loads=(), out_dir=None, mesh_dir=
         write_json(result, out / "static.json")
     bar.close()
     return result
+
+
+def _mesher_hash(msh_path):
+    """The mesher's content hash (mesh.json next to cage.msh), or None."""
+    import json
+
+    try:
+        return json.loads((Path(msh_path).parent / "mesh.json").read_text()).get("content_hash")
+    except (OSError, ValueError):
+        return None
 
 
 def _claw_tip_radial(model, u):

@@ -107,26 +107,11 @@ def static_modes(model) -> np.ndarray:
     return model.solver.solve(F)
 
 
-def ritz_orthonormalise(V, K, M, tol: float = DEPENDENCY_TOL):
-    """Ψ, Λ of the reduced eigenproblem on span(V); dependent directions are dropped."""
-    MV, KV = M @ V, K @ V
-    scale = 1.0 / np.sqrt(np.einsum("ik,ik->k", V, MV))
-    Mr = (V.T @ MV) * np.outer(scale, scale)
-    Kr = (V.T @ KV) * np.outer(scale, scale)
-    s, U = np.linalg.eigh(0.5 * (Mr + Mr.T))
-    keep = s > tol * s.max()
-    T = U[:, keep] / np.sqrt(s[keep])
-    lam, Y = np.linalg.eigh(T.T @ (0.5 * (Kr + Kr.T)) @ T)
-    if lam[0] <= 0:
-        raise RuntimeError(f"reduced eigenproblem: non-positive eigenvalue {lam[0]:.3e}: "
-                           "the basis is not free of rigid-body motion")
-    coeff = scale[:, None] * (T @ Y)
-    return V @ coeff, lam, int((~keep).sum())
-
-
 def ritz_in_space(space, X, tol: float = DEPENDENCY_TOL):
-    """ritz_orthonormalise of V = [Φ, X] done in the Krylov space Q ⊇ span V (V = Q C,
-    C = [Y, Qᵀ M X]): only small matrices and one n × m product. Returns Ψ, Λ, n_dropped."""
+    """Ψ, Λ of the reduced eigenproblem (VᵀKV) y = ω² (VᵀMV) y on V = [Φ, X], done in the
+    Krylov space Q ⊇ span V (V = Q C, C = [Y, (QᵀMQ)⁻¹ QᵀM X]): small matrices and one
+    n × m product. Directions with Gram eigenvalue < tol (relative) are dropped.
+    Returns Ψ, Λ, n_dropped."""
     Q, MQ, Kq, Mq = space["Q"], space["MQ"], space["Kq"], space["Mq"]
     C = np.hstack([space["Y"], np.linalg.solve(Mq, MQ.T @ X)])
     Kr, Mr = C.T @ Kq @ C, C.T @ Mq @ C
@@ -173,7 +158,7 @@ def pocket_maps(model, Psi):
 
 def reduce(model, n_modes: int = N_MODES, frequency_limit_hz: float = FREQUENCY_LIMIT_HZ,
            damping_ratio: float = DAMPING_RATIO, surface_regions=None, temperature_c=None,
-           youngs_modulus_ref=None, progress=None, backend: str = "auto") -> FlexBody:
+           youngs_modulus_ref=None, progress=None) -> FlexBody:
     """The reduced flexible body of a FullModel (see module doc)."""
     from cagebench.config import ConfigError
 

@@ -89,6 +89,28 @@ def compare(model, body, omega: float = 0.0, loads=None) -> dict:
     }
 
 
+def full_harmonic(model, omega_exc: float, loads) -> dict:
+    """Full-model steady harmonic response to patch loads F·cos(Ωt) (free body, undamped):
+    (K − Ω² M) u = W F, elastic part Pᵀ u (rigid-body motion removed, M-orthogonal)."""
+    from cagebench.fe.solvers import factorize
+
+    f = model.interfaces["W"] @ np.asarray(loads, dtype=float).ravel()
+    with factorize(model.K - omega_exc**2 * model.M, symmetric=True) as fac:
+        u = model.solver.project(fac.solve(f))
+    Z = len(model.interfaces["names"])
+    return {"u": u, "von_mises": von_mises(nodal_stress(model.basis, u, model.E, model.nu)),
+            "pocket_displacements": np.asarray(model.interfaces["W"].T @ u).reshape(Z, 6)}
+
+
+def reduced_harmonic(body, omega_exc: float, loads) -> dict:
+    """Reduced-body harmonic response: retained coordinates dynamic, (Λ − Ω²) q = Φ_pᵀ F,
+    the others quasi-static (mode acceleration), Λ q = Φ_pᵀ F."""
+    rhs = body.modal_force(loads)
+    lam = body.eigenvalues - np.where(body.retained, omega_exc**2, 0.0)
+    q = rhs / lam
+    return {"q": q, "von_mises": body.von_mises(q), "pocket_displacements": body.pocket_displacements(q)}
+
+
 def write_static_vtu(body, full: dict, path):
     """static.vtu: full-model displacement (mm), stress (MPa) and von Mises (MPa) at the nodes."""
     import meshio
