@@ -300,3 +300,21 @@ def test_retained_modes_plus_residual_flexibility_match_full_harmonic_response(p
     trunc = limited.pocket_map[:, :, limited.retained] @ (
         limited.modal_force(F)[limited.retained] / (limited.eigenvalues[limited.retained] - omega**2))
     assert np.abs(trunc - uf).max() > 5 * np.abs(ur - uf).max()
+
+
+def test_wall_displacement_is_work_conjugate_to_contact_force(pocketed):
+    _, _, body = pocketed
+    rng = np.random.default_rng(5)
+    q = rng.standard_normal(body.n_coordinates) * 1e-4
+    e = rng.standard_normal((5, 3))
+    e /= np.linalg.norm(e, axis=1, keepdims=True)
+    F = rng.uniform(1, 50, 5)
+    power_contact = F @ body.wall_displacement(q, e)
+    power_modal = body.modal_force(pocket_loads(F[:, None] * e)) @ q
+    assert power_contact == pytest.approx(power_modal, rel=1e-12)
+    # a pure +radial offset reads the +radial patch
+    er = np.tile([0.0, 1.0, 0.0], (5, 1))
+    np.testing.assert_allclose(body.wall_displacement(q, er), body.pocket_displacements(q)[:, 4])
+    # cage-frame -> pocket-frame: the radial unit vector of pocket j is radial
+    radial = body.pocket_centres / np.linalg.norm(body.pocket_centres, axis=1, keepdims=True)
+    np.testing.assert_allclose(body.to_pocket_frame(radial), er, atol=1e-6)   # fitted centres

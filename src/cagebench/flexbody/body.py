@@ -112,6 +112,22 @@ class FlexBody:
         """u_p = Φ_p q: (Z, 6) work-conjugate patch displacements (m)."""
         return self.pocket_map @ np.asarray(q)
 
+    def to_pocket_frame(self, vectors) -> np.ndarray:
+        """Cage-frame vectors (Z, 3) -> pocket frames [axial, radial, circumferential] (Z, 3)."""
+        return np.einsum("jkl,jl->jk", self.pocket_frames, np.asarray(vectors, dtype=float))
+
+    def wall_displacement(self, q, offsets_local) -> np.ndarray:
+        """(Z,) elastic displacement of each pocket wall along the ball-centre offset e_j
+        (pocket frame, any length): Σ_k w_jk u_jk with w = pocket_loads(ê_j). It is
+        work-conjugate to a contact force F_j ê_j applied as pocket_loads(F_j ê_j), so
+        F·u̇_wall is the power of the modal force (for the contact law, PHYSICS §4)."""
+        from .interface import pocket_loads
+
+        e = np.asarray(offsets_local, dtype=float).reshape(self.n_pockets, 3)
+        n = np.linalg.norm(e, axis=1, keepdims=True)
+        w = pocket_loads(np.divide(e, n, out=np.zeros_like(e), where=n > 0))
+        return (w * self.pocket_displacements(q)).sum(axis=1)
+
     def static_coordinates(self, loads=None, omega: float = 0.0, spin_softening: bool = False):
         """Quasi-static q for patch loads (Z, 6) and cage speed ω (rad/s):
         (Λ − ω² S) q = Φ_pᵀ F + ω² c (S only if ``spin_softening``)."""

@@ -55,9 +55,16 @@ def cmd_mesh(case, args) -> int:
 
 
 def cmd_check(case, args) -> int:
-    from .feasibility import check_crown
+    """Config, operating point and (crown cages) geometric feasibility; no meshing."""
+    from ..config.operating import check_operating
     from .crown import cad_volume_mm3
+    from .feasibility import check_crown
 
+    check_operating(case)
+    if case.cage.type != "crown":
+        print(f"OK {case.name}: {case.cage.type} cage, {case.bearing.n_balls} pockets, config and "
+              f"operating point valid (window cages are not meshed yet)")
+        return 0
     g = check_crown(case)
     volume = cad_volume_mm3(g)   # OpenCASCADE solid, no mesh
     mass = volume * 1e-9 * case.materials.cage.density * 1e3
