@@ -130,13 +130,6 @@ def test_unloaded_and_invalid():
                      Fr=50.0)
 
 
-def test_groove_centres_match_dynamics_bodies():
-    bodies = pytest.importorskip("cagebench.dynamics.bodies")
-    for args in ((D6208, 0.52, 0.53, DM6208, 0.0, 20e-6, True),
-                 (4e-3, 0.53, 0.55, 18e-3, math.radians(15), 0.0, False)):
-        assert groove_centres(*args) == pytest.approx(bodies.groove_centres(*args))
-
-
 def test_pure_moment_on_dgbb():
     # a DGBB under a pure moment about Y: balls at +psi and -psi carry the same load
     # on opposite shoulders, and the per-ball moments add up to My

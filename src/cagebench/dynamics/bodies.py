@@ -15,6 +15,7 @@ import numpy as np
 
 from . import programmes as prog
 from .hertz import HUNT_CROSSLEY, LINEAR, effective_modulus
+from .quasistatic import groove_centres  # one definition of the groove geometry
 from .state import state_size
 
 # ---- float parameters p[...]
@@ -139,22 +140,6 @@ def ring_free_mask(held) -> int:
     if "tilt" in held:
         mask &= ~0b11000
     return mask
-
-
-def groove_centres(D, f_i, f_o, dm, alpha0, pd, deep_groove):
-    """Groove curvature centres (r_ic, x_ic, r_oc, x_oc) in the ring frames.
-
-    Deep groove: on the pitch-circle plane, ball at d_m/2 with P_d/4 of play to each
-    race. Angular contact: on the free contact line through the ball at d_m/2,
-    inner centre towards +X so that a +X thrust on the inner ring is carried.
-    """
-    # Harris & Kotzalas, Rolling Bearing Analysis, ch. 2 (A = (f_i + f_o - 1) D)
-    if deep_groove:
-        return (0.5 * dm + (f_i - 0.5) * D - 0.25 * pd, 0.0,
-                0.5 * dm - (f_o - 0.5) * D + 0.25 * pd, 0.0)
-    s, c = math.sin(alpha0), math.cos(alpha0)
-    return (0.5 * dm + (f_i - 0.5) * D * c, (f_i - 0.5) * D * s,
-            0.5 * dm - (f_o - 0.5) * D * c, -(f_o - 0.5) * D * s)
 
 
 def cage_section(case):

@@ -42,7 +42,7 @@ def groove_centres(D, f_i, f_o, dm, alpha0, pd, deep_groove):
 
     Deep groove: in the pitch plane, P_d/4 of play to each race. Angular contact:
     on the free contact line through the ball at d_m/2, inner centre towards +X
-    (zero axial play). Same convention as cagebench.dynamics.bodies.
+    (zero axial play). The dynamics model (bodies.py) uses this same function.
     """
     # Harris & Kotzalas, Rolling Bearing Analysis, ch. 2
     if deep_groove:

@@ -6,26 +6,9 @@ metres and read with ``scale=1`` (the production cage mesh is in mm, scale 1e-3)
 from __future__ import annotations
 
 import math
-from contextlib import contextmanager
 
+from ..mesh.crown import gmsh_session as _gmsh_session
 from .mesh_io import FEMesh, from_gmsh_model
-
-
-@contextmanager
-def _gmsh_session(name: str):
-    import gmsh
-
-    owns = not gmsh.isInitialized()
-    if owns:
-        gmsh.initialize(readConfigFiles=False, interruptible=False)
-    gmsh.option.setNumber("General.Terminal", 0)
-    gmsh.model.add(name)
-    try:
-        yield gmsh
-    finally:
-        gmsh.model.remove()
-        if owns:
-            gmsh.finalize()
 
 
 def _mesh_volume(gmsh, volumes, size: float, optimize: bool = True, threads: int = 1) -> FEMesh:
