@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed
 CASE   ?= geometry/6208-crown-improved.toml
 DEMO   := results/demo
 
-.PHONY: install demo test bench clean-results
+.PHONY: install demo test bench mesh-study clean-results
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -29,6 +29,9 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
+
+mesh-study: $(STAMP)
+	$(BIN)/python benchmarks/mesh_study.py
 
 clean-results:
 	rm -rf results/demo
