@@ -25,7 +25,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "geometry" / "6208-crown-improved.toml"
 CAGE_RPM = 11108.0
-SIZES = (2.0, 1.5, 1.0, 0.8)   # 0.8 mm: 0.56 M DOF, 8 GB; finer does not fit beside other jobs
+SIZES = (2.0, 1.5, 1.0, 0.8, 0.7)   # 0.7 mm: 0.78 M DOF, 11 GB peak; 0.5 mm would not fit in 24 GB
 
 
 def one(size: float, cache: Path) -> dict:
@@ -97,8 +97,9 @@ def write_doc(rows, chosen, path: Path, load: str):
               "",
               "The peak sits at a pocket bottom, on the edge where the pocket sphere meets the bore "
               "(x ≈ −4.0 mm, r ≈ 28 mm; which of the 11 equivalent pockets wins changes with the mesh). "
-              "It converges monotonically (differences between successive meshes shrink by about 3×), "
-              "so the finest value is within about 0.5 % of the mesh-converged one. "
+              "It rises monotonically with refinement (by 1.1, 0.4, 0.07 and 0.09 MPa from one mesh "
+              "to the next), as expected on a convex edge (no singularity); the finest value is "
+              "probably within about 1 % of the mesh-converged one. "
               "The frequencies converge from above, as a conforming FE model must.",
               "", f"Measured on 2 shared cores ({load}); times are noisy, solve = assembly, one "
               "Cholesky factor, 10 modes and the centrifugal solve.", ""]
