@@ -21,6 +21,7 @@ demo: $(STAMP)
 	$(BIN)/cagebench check $(CASE)
 	$(BIN)/cagebench mesh $(CASE) --out $(DEMO)/mesh
 	$(BIN)/cagebench render-mesh $(CASE) --mesh $(DEMO)/mesh --out $(DEMO)/cage.png
+	$(BIN)/cagebench modes $(CASE) --mesh $(DEMO)/mesh --out $(DEMO)/flexbody --render
 	$(BIN)/cagebench simulate $(CASE) --rigid-cage --out $(DEMO)/rigid-cage
 	@echo "demo results in $(DEMO)/"
 

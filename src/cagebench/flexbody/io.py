@@ -108,13 +108,7 @@ def write_modes_vtu(body: FlexBody, path, n_modes: int | None = None) -> Path:
     point_data["surface_region"] = region
     mesh = meshio.Mesh(1e3 * body.nodes, [("tetra10", body.elements)], point_data=point_data,
                        field_data={})
-    tmp = _atomic_path(path).with_suffix(".vtu")
-    try:
-        meshio.write(tmp, mesh, file_format="vtu")
-        _commit(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    write_vtu_atomic(path, mesh)
     (path.parent / (path.stem + "_frequencies.txt")).write_text(
         "\n".join(f"mode_{i + 1:03d} {f[i]:.3f} Hz" for i in range(n)) + "\n")
     return path
@@ -154,3 +148,17 @@ def _json_default(v):
     if dataclasses.is_dataclass(v):
         return dataclasses.asdict(v)
     return str(v)
+
+
+def write_vtu_atomic(path, mesh) -> None:
+    """meshio.write to a temporary file, then rename over `path` (never a half file)."""
+    import meshio
+
+    path = Path(path)
+    tmp = _atomic_path(path).with_suffix(".vtu")
+    try:
+        meshio.write(tmp, mesh, file_format="vtu")
+        _commit(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()

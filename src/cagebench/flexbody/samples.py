@@ -8,25 +8,9 @@ optimisation so they mesh in about a second).
 from __future__ import annotations
 
 import math
-from contextlib import contextmanager
 from pathlib import Path
 
-
-@contextmanager
-def _session(name):
-    import gmsh
-
-    owns = not gmsh.isInitialized()
-    if owns:
-        gmsh.initialize(readConfigFiles=False, interruptible=False)
-    gmsh.option.setNumber("General.Terminal", 0)
-    gmsh.model.add(name)
-    try:
-        yield gmsh
-    finally:
-        gmsh.model.remove()
-        if owns:
-            gmsh.finalize()
+from ..mesh.crown import gmsh_session as _session
 
 
 def _mesh(gmsh, size):

@@ -115,18 +115,10 @@ def write_static_vtu(body, full: dict, path):
     """static.vtu: full-model displacement (mm), stress (MPa) and von Mises (MPa) at the nodes."""
     import meshio
 
-    from .io import _atomic_path, _commit
-    from pathlib import Path
+    from .io import write_vtu_atomic
 
-    path = Path(path)
     mesh = meshio.Mesh(1e3 * body.nodes, [("tetra10", body.elements)], point_data={
         "displacement": 1e3 * full["u"].reshape(-1, 3), "stress": full["stress"] / 1e6,
         "von_mises": full["von_mises"] / 1e6})
-    tmp = _atomic_path(path).with_suffix(".vtu")
-    try:
-        meshio.write(tmp, mesh, file_format="vtu")
-        _commit(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+    write_vtu_atomic(path, mesh)
     return path
