@@ -176,8 +176,9 @@ def test_nafems_free_thin_ring():
     """NAFEMS FV free thin ring (R 1 m, d 0.1 m, 200 GPa, 0.3, 8000 kg/m³), 3-D solid.
 
     Requirement in the brief: within 1 % of NAFEMS 52.29 … 288.3 Hz. Those targets are
-    Euler–Bernoulli beam values; a 3-D solid includes shear and rotary inertia and
-    converges 1.4–2.5 % below them (so does Altair SimSolid, verification VM09). We
+    beam-model values (they lie even above the thin-ring formulas); a 3-D solid includes
+    shear and rotary inertia and converges 1.4–2.5 % below them (so does Altair
+    SimSolid's solid model, verification VM09, 51.48 / 53.15 / 146.7 / 149.5 / 280.7 Hz). We
     assert 1 % against the Timoshenko curved-beam ring (shear + rotary inertia), and
     bracket the NAFEMS / thin-ring values: below them, and within 3 %.
     """
