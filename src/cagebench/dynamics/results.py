@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..atomic import atomic_path, write_text
 from . import rhs as R
 from .state import ANGLES, BALL_SIZE, BALLS, CAGE_SIZE, RING, RING_RATE, acc_offset, cage_offset
 
@@ -116,8 +117,7 @@ def write_results(res: Results, out_dir: Path, case=None):
     """DIR/run.h5 (time histories) and DIR/summary.json (metrics + run record)."""
     import h5py
 
-    out_dir.mkdir(parents=True, exist_ok=True)
-    with h5py.File(out_dir / "run.h5", "w") as f:
+    with atomic_path(out_dir / "run.h5") as tmp, h5py.File(tmp, "w") as f:
         f.attrs["schema_version"] = SCHEMA_VERSION
         f.attrs["case"] = res.case_name
         f.attrs["units"] = "SI (m, s, kg, N, N m, rad, rad/s, W)"
@@ -176,7 +176,7 @@ def write_results(res: Results, out_dir: Path, case=None):
         g["pocket_friction"] = res.d(R.DG_POCKET_POWER)
         f["accumulators"] = res.accumulators
         f["accumulators"].attrs["columns"] = "pocket_pv, land_pv, race_energy, pocket_energy"
-    (out_dir / "summary.json").write_text(json.dumps(
+    write_text(out_dir / "summary.json", json.dumps(
         dict(case=res.case_name, **res.summary, start=res.start.get("start"),
              status=res.stats.get("status"), t_reached_s=res.stats.get("t_reached")),
         indent=2, default=float))

@@ -6,12 +6,11 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import os
-import uuid
 from pathlib import Path
 
 import numpy as np
 
+from ..atomic import atomic_path, write_text
 from .body import REGION_NAMES, FlexBody
 from .interface import DIRECTIONS
 
@@ -35,22 +34,12 @@ SCALARS = ("frequency_limit_hz", "youngs_modulus", "poisson_ratio", "density", "
            "youngs_modulus_ref", "mesh_hash")
 
 
-def _atomic_path(path: Path) -> Path:
-    return path.parent / f".{path.name}.tmp-{os.getpid()}-{uuid.uuid4().hex[:8]}"
-
-
-def _commit(tmp: Path, path: Path):
-    os.replace(tmp, path)
-
-
 def write_flexbody(body: FlexBody, path, material=None) -> Path:
     """Write ``body`` to ``path`` (flexbody.h5) atomically; ``material`` adds its E(T) table."""
     import h5py
 
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = _atomic_path(path)
-    try:
+    with atomic_path(path) as tmp:
         with h5py.File(tmp, "w") as h5:
             h5.attrs.update({"format": FORMAT, "version": VERSION, "units": UNITS,
                              "directions": json.dumps(DIRECTIONS),
@@ -68,10 +57,6 @@ def write_flexbody(body: FlexBody, path, material=None) -> Path:
                 h5.attrs["youngs_modulus_table"] = np.array(material.youngs_modulus_table, float)
                 h5.attrs["poisson_table"] = np.array(material.poisson_table, float)
                 h5.attrs["material_name"] = material.name
-        _commit(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
     return path
 
 
@@ -109,8 +94,8 @@ def write_modes_vtu(body: FlexBody, path, n_modes: int | None = None) -> Path:
     mesh = meshio.Mesh(1e3 * body.nodes, [("tetra10", body.elements)], point_data=point_data,
                        field_data={})
     write_vtu_atomic(path, mesh)
-    (path.parent / (path.stem + "_frequencies.txt")).write_text(
-        "\n".join(f"mode_{i + 1:03d} {f[i]:.3f} Hz" for i in range(n)) + "\n")
+    write_text(path.parent / (path.stem + "_frequencies.txt"),
+               "\n".join(f"mode_{i + 1:03d} {f[i]:.3f} Hz" for i in range(n)) + "\n")
     return path
 
 
@@ -131,11 +116,7 @@ def modes_summary(body: FlexBody, **extra) -> dict:
 
 
 def write_json(data: dict, path) -> Path:
-    path = Path(path)
-    tmp = _atomic_path(path)
-    tmp.write_text(json.dumps(data, indent=1, default=_json_default))
-    _commit(tmp, path)
-    return path
+    return write_text(path, json.dumps(data, indent=1, default=_json_default))
 
 
 def _json_default(v):
@@ -154,11 +135,5 @@ def write_vtu_atomic(path, mesh) -> None:
     """meshio.write to a temporary file, then rename over `path` (never a half file)."""
     import meshio
 
-    path = Path(path)
-    tmp = _atomic_path(path).with_suffix(".vtu")
-    try:
+    with atomic_path(path) as tmp:
         meshio.write(tmp, mesh, file_format="vtu")
-        _commit(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
