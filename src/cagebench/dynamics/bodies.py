@@ -8,6 +8,7 @@ space and spins at its programme speed.
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -143,19 +144,31 @@ def ring_free_mask(held) -> int:
 
 
 def cage_section(case):
-    """Axial length and mass estimate of the cage (an annulus less the pockets)."""
+    """Axial length and volume of the cage.
+
+    Crown cage: the exact volume of the meshed solid (OpenCASCADE, docs/geometry.md), the
+    length from the back face to the claw tips. Window cage (not modelled as a solid
+    yet): an annulus less Z spheres cut by the radial slab, π(R_p² t − t³/12) each.
+    """
     b, c = case.bearing, case.cage
+    if c.type == "crown":
+        from ..mesh.feasibility import crown_geometry
+
+        g = crown_geometry(case)
+        return (g.claw_length - g.x_back) * 1e-3, _crown_volume_mm3(g) * 1e-9
     Rp = c.pocket_radius(b.ball_diameter)
     ri, ro = 0.5 * c.bore, 0.5 * c.outer_diameter
-    if c.type == "crown":
-        length = c.bottom_thickness + Rp + c.claw_length
-    else:
-        length = c.width
     t = ro - ri
-    v_ring = math.pi * (ro * ro - ri * ri) * length
+    v_ring = math.pi * (ro * ro - ri * ri) * c.width
     v_pocket = math.pi * (Rp * Rp * t - t ** 3 / 12.0)    # sphere cut by a radial slab
-    volume = max(v_ring - b.n_balls * v_pocket, 0.2 * v_ring)
-    return length, volume
+    return c.width, max(v_ring - b.n_balls * v_pocket, 0.2 * v_ring)
+
+
+@functools.lru_cache(maxsize=64)
+def _crown_volume_mm3(geometry) -> float:
+    from ..mesh.crown import cad_volume_mm3
+
+    return cad_volume_mm3(geometry)
 
 
 def _race_damping(lub):
