@@ -41,6 +41,11 @@ def test_a_load_beyond_static_capacity_is_rejected_before_simulating():
         check_operating(case)
     assert e.value.key == "operating.radial_load_n"
     check_operating(load_case(PRESET))
+    # the limit sits at 4 C0 (ISO 76 C0 computed here, alpha = 0): just below passes, just above not
+    c0 = 12.3e6 * 11 * 8.731e-3 ** 2
+    check_operating(load_case(PRESET, [f"operating.radial_load_n={0.98 * 4 * c0}"]))
+    with pytest.raises(ConfigError):
+        check_operating(load_case(PRESET, [f"operating.radial_load_n={1.02 * 4 * c0}"]))
 
 
 def test_single_angular_contact_bearing_needs_thrust():

@@ -23,15 +23,15 @@ def test_dopri_matches_matrix_exponential():
     assert status == I.DONE and stats["steps"] > 0
     exact = np.array([expm(A * tk) @ y0 for tk in t])
     scale = np.array([1e-3, 1e-3 * w, 1.0])
-    assert np.max(np.abs(Y - exact) / scale) < 1e-6
+    assert np.max(np.abs(Y - exact) / scale) < 2e-7          # measured 3.9e-8 (was 1e-6)
     assert np.allclose(t, np.arange(21) * 1e-3)
     # stiff part: the step is held near the stability limit 3.3/1e5 s, so >= 0.02 / 33e-6 steps
-    assert stats["steps"] > 0.02 / 4e-5
+    assert stats["steps"] > 0.02 / 3.4e-5                    # measured 792 (bound was 0.02 / 4e-5)
     # non-stiff part alone: the step count scales with the tolerance as h ~ tol^(1/5)
     B = A[:2, :2]
     _, _, _, fine, _, _ = integrate(linear_test_model(B), y0[:2], 0.02, 1e-10, np.array([1e-13, 1e-10]), 1e-3)
     _, _, _, coarse, _, _ = integrate(linear_test_model(B), y0[:2], 0.02, 1e-7, np.array([1e-10, 1e-7]), 1e-3)
-    assert 2.5 < fine["steps"] / coarse["steps"] < 6.5          # 1000^(1/5) = 3.98
+    assert 3.2 < fine["steps"] / coarse["steps"] < 4.8          # 1000^(1/5) = 3.98; measured 3.95
 
 
 def test_blow_up_is_reported_not_silent():

@@ -77,3 +77,34 @@ def test_archard_rate_and_trend():
     assert M.wear_trend(3.0 * t, t, k) == pytest.approx(0.0, abs=1e-12)
     # int P V = t^2: W(first half) = T/2, W(second half) = 3T/2 -> (W2 - W1)/mean = 1
     assert M.wear_trend(t ** 2, t, k) == pytest.approx(1.0, rel=1e-9)
+
+
+def test_kannel_bupara_number_from_its_definition():
+    # D = 8 C^2 / (M k) (Kannel & Bupara, seed 004), built here from its parts: C = mu'(0) Q
+    # with mu'(0) = mu_k / v_reg of the tanh law, k = dF/dd of the Hertz pocket law by
+    # central differences of F = Kn d^1.5 at the force F_p (not the module's closed form)
+    from types import SimpleNamespace
+
+    from cagebench.dynamics.bodies import IP_TRACTION, P_KN, P_M_CAGE, P_TRACTION
+    from cagebench.dynamics.pocket import pocket_normal_force
+    from cagebench.dynamics.traction import FOUR_POINT, traction_params
+
+    mu_k, v_reg, Kn, m_cage, Q, Fp = 0.06, 0.02, 3e9, 0.025, 400.0, 12.0
+    p, ip = np.zeros(P_TRACTION + 6), np.zeros(IP_TRACTION + 1, dtype=np.int64)
+    p[P_KN], p[P_M_CAGE] = Kn, m_cage
+    ip[IP_TRACTION], p[P_TRACTION:P_TRACTION + 6] = traction_params("coulomb", mu_k=mu_k, v_reg=v_reg)
+    model = SimpleNamespace(p=p, ip=ip)
+    d = (Fp / Kn) ** (2 / 3)
+    h = 1e-4 * d
+    k = (pocket_normal_force(d + h, 0.0, 0.0, Kn) - pocket_normal_force(d - h, 0.0, 0.0, Kn)) / (2 * h)
+    assert M.traction_slope(model) == pytest.approx(mu_k / v_reg, rel=1e-6)
+    assert M.kannel_bupara(model, Q, Fp) == pytest.approx(8 * (mu_k / v_reg * Q) ** 2 / (m_cage * k),
+                                                          rel=1e-6)
+    # four-point curve: mu = (B v - mu_inf) exp(-C v) + mu_inf has mu'(0) = B + C mu_inf
+    ip[IP_TRACTION], tp = traction_params("four_point", mu_max=0.05, v_m=1.0, mu_inf=0.036)
+    p[P_TRACTION:P_TRACTION + 6] = tp
+    assert ip[IP_TRACTION] == FOUR_POINT
+    assert M.traction_slope(model) == pytest.approx(tp[1] + tp[2] * 0.036, rel=1e-4)
+    assert M.kannel_bupara(model, Q, 0.0) == 0.0            # no pocket contact: undefined -> 0
+    ip[IP_TRACTION] = -1                                    # traction off
+    assert M.traction_slope(model) == 0.0

@@ -53,7 +53,7 @@ def test_frictionless_undamped_motion_conserves_energy():
     t, Y, _, stats, status, _ = integrate(model, y, 2e-3, 1e-10, atol, 2e-5)
     assert status == I.DONE
     E = np.array([R.mechanical_energy(Y[k], model.p, model.ip) for k in range(len(t))])
-    assert np.max(np.abs(E - E[0])) / E[0] < 1e-6
+    assert np.max(np.abs(E - E[0])) / E[0] < 2e-7            # measured 4e-8 (was 1e-6)
     # the test can fail: energy really moves between the balls, the ring and the contacts
     ring_ke = 0.5 * model.p[P_M_RING] * (Y[:, RING_RATE + 1] ** 2 + Y[:, RING_RATE + 2] ** 2)
     ball_ke = 0.5 * model.p[P_M_BALL] * np.sum(Y[:, BALLS + 3:BALLS + 6] ** 2, axis=1)
@@ -97,9 +97,10 @@ def test_low_speed_heavy_load_cage_follows_rolling_kinematics():
     s = res.summary
     D, dm = case.bearing.ball_diameter, case.bearing.pitch_diameter
     theory = 0.5 * 1000.0 * (1 - D / dm)                      # 427.24 r/min, alpha = 0
-    assert s["cage_speed_rpm_theory"] == pytest.approx(theory, rel=2e-3)
-    assert abs(s["cage_slip_rate"]) < 0.01
-    assert s["cage_speed_rpm_mean"] == pytest.approx(theory, rel=0.01)
+    assert s["cage_speed_rpm_theory"] == pytest.approx(theory, rel=1e-6)    # alpha stays 0
+    # measured slip 6.7e-4 (was < 1 %, now < 0.3 %)
+    assert abs(s["cage_slip_rate"]) < 3e-3
+    assert s["cage_speed_rpm_mean"] == pytest.approx(theory, rel=3e-3)
     assert res.cage_omega[0, 0] == 0.0                        # it really started at rest
 
 
@@ -108,9 +109,10 @@ def test_halving_the_tolerance_keeps_cage_speed_and_pocket_force():
     a = simulate(case, None, t_end=3e-3, progress_bar=False, rtol=1e-6).summary
     b = simulate(case, None, t_end=3e-3, progress_bar=False, rtol=5e-7).summary
     assert b["steps"] > a["steps"]
-    assert b["cage_speed_rpm_mean"] == pytest.approx(a["cage_speed_rpm_mean"], rel=1e-3)
+    # measured: cage speed 3e-6, peak pocket force 0.3 % (was 1e-3 and 3 %)
+    assert b["cage_speed_rpm_mean"] == pytest.approx(a["cage_speed_rpm_mean"], rel=1e-4)
     assert a["pocket_force_max_n"] > 1.0
-    assert b["pocket_force_max_n"] == pytest.approx(a["pocket_force_max_n"], rel=0.03)
+    assert b["pocket_force_max_n"] == pytest.approx(a["pocket_force_max_n"], rel=0.01)
 
 
 def test_failure_names_time_and_keeps_partial_results(tmp_path):
@@ -179,8 +181,14 @@ def test_held_dofs_stay_held():
 
 def test_cmg_steady_cage_speed_matches_seed_001():
     # seed 001 (CASES.md A3): B7005C at 9500 r/min, preload 110 N, 30 C -> cage 3942.9 r/min
-    r = simulate(load_case("geometry/cmg-b7005c-pair.toml"), None, t_end=0.01, progress_bar=False)
+    # t_end was 0.01 s: the cage was still decaying from a start-up overshoot (3967 r/min, +0.63 %),
+    # so a transient was compared with a steady value; it settles near 3953 r/min (+0.26 %) by 0.06 s
+    r = simulate(load_case("geometry/cmg-b7005c-pair.toml"), None, t_end=0.05, progress_bar=False)
     assert r.summary["cage_speed_rpm_mean"] == pytest.approx(3942.9, rel=0.01)
+    n_c = r.cage_omega[:, 0] * 30 / math.pi
+    last, before = n_c[r.t >= 0.04], n_c[(r.t >= 0.03) & (r.t < 0.04)]
+    assert abs(last.mean() / before.mean() - 1) < 1e-3                  # steady: drift < 0.1 %/10 ms
+    assert last.mean() == pytest.approx(3942.9, rel=0.01)
 
 
 def test_pocket_positions_follow_the_cage_pose():

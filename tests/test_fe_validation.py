@@ -149,6 +149,17 @@ def test_assembly_matches_skfem_weak_forms():
     assert abs(M - asm(mass_form, b4)).max() <= 1e-12 * abs(M).max()
     f = assembly.centrifugal_load(b, 7800.0, axis=(1, 0, 0))
     np.testing.assert_allclose(f, asm(cf_form, b4), atol=1e-12 * abs(f).max())
+    # uniform body force rho g . v (assembly.body_load) against scikit-fem, and its resultant
+    g = np.array([0.0, -9.81, 2.0])
+
+    @LinearForm
+    def g_form(v, w):
+        return 7800.0 * (g[0] * v[0] + g[1] * v[1] + g[2] * v[2])
+
+    fg = assembly.body_load(b, 7800.0, g)
+    np.testing.assert_allclose(fg, asm(g_form, b4), atol=1e-12 * abs(fg).max())
+    np.testing.assert_allclose(fg.reshape(-1, 3).sum(axis=0), 7800.0 * assembly.volume(b) * g,
+                               rtol=1e-12)
     # rigid modes: strain free, and M gives the mass and inertia of the body
     R = assembly.rigid_body_modes(b)
     assert abs(K @ R).max() < 1e-9 * abs(K).max()

@@ -23,7 +23,7 @@ def test_presets_pass_with_the_dimensions_of_the_definitions():
     g = check_crown(load_case(IMPROVED))
     D, cp, Lc, tb, Z, dm = 8.731, 0.23, 2.3, 2.4, 11, 60.0   # preset values (CASES.md A1)
     Rp = (D + cp) / 2
-    assert g.pocket_radius == pytest.approx(4.4805)
+    assert g.pocket_radius == pytest.approx(Rp, rel=1e-12)                 # (D + c_p)/2 = 4.4805 mm
     assert g.x_back == pytest.approx(-(D / 2 + tb))
     assert g.snap_opening == pytest.approx(2 * math.sqrt(Rp ** 2 - Lc ** 2))
     assert g.snap_opening < D

@@ -88,8 +88,22 @@ def test_centrifugal_mode_reproduces_rotating_disc():
     for c, (i, j) in enumerate([(0, 0), (1, 1), (2, 2), (0, 1), (1, 2), (2, 0)]):
         S[:, i, j] = S[:, j, i] = sigma[:, c]
     s_t = np.einsum("ni,nij,nj->n", e_t, S, e_t)
-    assert s_t[at_bore].mean() == pytest.approx(hoop_bore, rel=0.02)
-    assert body.von_mises(body.static_coordinates(omega=omega)).max() == pytest.approx(hoop_bore, rel=0.03)
+    # measured 0.05 % and 0.4 % (was 2 % and 3 %)
+    assert s_t[at_bore].mean() == pytest.approx(hoop_bore, rel=5e-3)
+    assert body.von_mises(body.static_coordinates(omega=omega)).max() == pytest.approx(hoop_bore, rel=0.015)
+    # the same state read as displacement and equivalent strain (FlexBody.displacement,
+    # .equivalent_strain): plane-stress disc u_r(r) = rho w^2 r / (8E) [(3+nu)(1-nu)(ri^2+ro^2)
+    # + (3+nu)(1+nu) ri^2 ro^2 / r^2 - (1-nu^2) r^2] (Timoshenko & Goodier s.32); measured 0.2 %
+    q = body.static_coordinates(omega=omega)
+    u, xn = body.displacement(q), body.nodes
+    rn = np.hypot(xn[:, 1], xn[:, 2])
+    u_r = (u[:, 1] * xn[:, 1] + u[:, 2] * xn[:, 2]) / rn
+    u_ref = rho * omega**2 * rn / (8 * E) * ((3 + nu) * (1 - nu) * (ri**2 + ro**2)
+                                             + (3 + nu) * (1 + nu) * ri**2 * ro**2 / rn**2
+                                             - (1 - nu**2) * rn**2)
+    assert np.abs(u_r - u_ref).max() < 0.01 * u_ref.max()
+    # uniaxial hoop stress at the bore: equivalent strain = sigma_vm / E; measured 0.4 %
+    assert body.equivalent_strain(q).max() == pytest.approx(hoop_bore / E, rel=0.015)
 
 
 # ----------------------------------------------------------------- modes
@@ -130,8 +144,8 @@ def test_coriolis_matrix_gives_bryan_factor(ring):
     assert np.abs(S - S.T).max() < 1e-12
     for k, n in enumerate((2, 3)):
         a, b = idx[2 * k], idx[2 * k + 1]
-        assert abs(G[a, b]) == pytest.approx(2 * n / (n * n + 1), rel=0.02)
-        assert S[a, a] == pytest.approx(1.0, rel=0.01)                     # all motion ⊥ X
+        assert abs(G[a, b]) == pytest.approx(2 * n / (n * n + 1), rel=0.01)   # measured 0.3 %
+        assert S[a, a] == pytest.approx(1.0, rel=1e-4)                     # all motion ⊥ X (5e-7)
 
 
 # ----------------------------------------------------------------- pockets
@@ -141,7 +155,8 @@ def test_pocket_patches_and_work_conjugacy(pocketed):
     W = inter["W"]
     Z = len(inter["names"])
     assert Z == 5 and W.shape[1] == 30
-    # every patch load is a unit force along its direction, with no resultant moment drift
+    # every patch load is a unit force along its direction (equal-weight RBE3: the moment
+    # about P_j is not constrained, so it is not asserted)
     nodal = np.asarray(W.toarray()).reshape(-1, 3, 30).sum(axis=0)          # (3, 30)
     np.testing.assert_allclose(nodal.T, inter["directions"].reshape(30, 3), atol=1e-10)
     # the sphere fit finds the pocket centres and radius of the stand-in
@@ -158,12 +173,15 @@ def test_pocket_patches_and_work_conjugacy(pocketed):
 
 def test_reduced_static_equals_full_model(pocketed):
     _, model, body = pocketed
+    # the centrifugal and pocket-patch static responses are basis vectors (PHYSICS.md s.6,
+    # items 2-3), so the reduced static solution is exact: measured 1e-8 (von Mises, float32
+    # stress shapes) and 5e-12 (pocket displacement); was 3-5 % / 2 %, which a wrong basis passed
     c = compare(model, body, omega=1163.0)
-    assert c["von_mises_rel_diff"] < 0.03 and c["pocket_displacement_rel_diff"] < 0.02
+    assert c["von_mises_rel_diff"] < 1e-4 and c["pocket_displacement_rel_diff"] < 1e-6
     for k in range(6):
         c = compare(model, body, loads=patch_loads(5, [(2, k, 40.0)]))
-        assert c["von_mises_rel_diff"] < 0.05, DIRECTIONS[k]
-        assert c["pocket_displacement_rel_diff"] < 0.02, DIRECTIONS[k]
+        assert c["von_mises_rel_diff"] < 1e-4, DIRECTIONS[k]
+        assert c["pocket_displacement_rel_diff"] < 1e-6, DIRECTIONS[k]
 
 
 def test_residual_flexibility_completes_retained_modes(pocketed):
@@ -207,7 +225,11 @@ def test_temperature_needs_recompute_when_poisson_varies():
     calls = []
     out = flexbody_at_temperature(object(), varying, 50.0,
                                   rebuild=lambda E, nu: calls.append((E, nu)) or type("B", (), {})())
-    assert calls == [(pytest.approx(5.545454545e9), pytest.approx(0.4290909))] and out.temperature_c == 50.0
+    # linear interpolation of the tables at 50 C: fraction (50 - 25)/(80 - 25) of the way
+    w = (50.0 - 25.0) / (80.0 - 25.0)
+    assert calls == [(pytest.approx(6e9 + w * (5e9 - 6e9), rel=1e-12),
+                      pytest.approx(0.42 + w * (0.44 - 0.42), rel=1e-12))]
+    assert out.temperature_c == 50.0
 
 
 # ----------------------------------------------------------------- small helpers
@@ -295,7 +317,7 @@ def test_retained_modes_plus_residual_flexibility_match_full_harmonic_response(p
     full, red = full_harmonic(model, omega, F), reduced_harmonic(limited, omega, F)
     uf, ur = full["pocket_displacements"], red["pocket_displacements"]
     assert np.abs(ur - uf).max() < 0.02 * np.abs(uf).max()
-    assert red["von_mises"].max() == pytest.approx(full["von_mises"].max(), rel=0.05)
+    assert red["von_mises"].max() == pytest.approx(full["von_mises"].max(), rel=0.01)   # 7e-6 measured
     # without the residual (quasi-static) part the error is much larger: the check has teeth
     trunc = limited.pocket_map[:, :, limited.retained] @ (
         limited.modal_force(F)[limited.retained] / (limited.eigenvalues[limited.retained] - omega**2))

@@ -56,8 +56,12 @@ def test_cage_modes_plausible(cage):
 def test_centrifugal_reduced_matches_full(cage):
     _, _, model, body = cage
     c = compare(model, body, omega=11108 * RPM)
-    assert c["von_mises_rel_diff"] < 0.03
-    assert c["pocket_displacement_rel_diff"] < 0.02
+    # the centrifugal static mode is in the basis, so the reduced solution is exact:
+    # measured 2e-8 / 3e-11 (was < 3 % / 2 %, which a wrong basis could pass)
+    assert c["von_mises_rel_diff"] < 1e-4
+    assert c["pocket_displacement_rel_diff"] < 1e-6
+    # plausibility only (coarse mesh, measured 31 MPa; seed 002 reports 41.6 MPa at its design);
+    # the lower bound is a few times the thin-ring hoop stress rho w^2 R^2 = 1.7 MPa at R = 30 mm
     assert 5 < c["full_von_mises_max_mpa"] < 200
 
 
@@ -65,8 +69,9 @@ def test_centrifugal_reduced_matches_full(cage):
 def test_pocket_load_reduced_matches_full(cage, k):
     _, _, model, body = cage
     c = compare(model, body, loads=patch_loads(11, [(1, k, 50.0)]))
-    assert c["von_mises_rel_diff"] < 0.05
-    assert c["pocket_displacement_rel_diff"] < 0.02
+    # the patch load's attachment mode is in the basis: exact, measured <= 1.3e-8 / 5e-11
+    assert c["von_mises_rel_diff"] < 1e-4
+    assert c["pocket_displacement_rel_diff"] < 1e-6
     # the loaded patch moves along the load
     assert c["full_pocket_displacement_um"][0][k] > 0
 
@@ -141,7 +146,8 @@ def test_cli_static(standin, tmp_path):
                  "--no-progress"]) == 0
     j = json.loads((out / "static.json").read_text())
     assert j["full_von_mises_max_mpa"] > 0
-    assert abs(j["reduced_von_mises_max_mpa"] / j["full_von_mises_max_mpa"] - 1) < 0.03
+    # centrifugal + patch loads are in the basis: exact up to float32 shapes (was < 3 %)
+    assert abs(j["reduced_von_mises_max_mpa"] / j["full_von_mises_max_mpa"] - 1) < 1e-4
     assert len(j["full_pocket_displacement_um"]) == 5 and (out / "static.vtu").is_file()
 
 

@@ -20,8 +20,9 @@ def test_numeric_pi_film_reproduces_closed_form(eps, phi_dot):
     wl, wc = 0.0, 1163.0                          # outer land fixed, cage ~11 100 r/min
     num = short_bearing_film_numeric(MU, R, L, C, eps, 0.0, wl, wc, phi_dot, 128)
     ref = short_bearing_film_closed_form(MU, R, L, C, eps, wl, wc, phi_dot)
-    assert num[0] == pytest.approx(ref[0], rel=5e-3)
-    assert num[1] == pytest.approx(ref[1], rel=5e-3)
+    # measured midpoint-rule error at 128 points: <= 1.0e-3 (eps = 0.8); was 5e-3
+    assert num[0] == pytest.approx(ref[0], rel=3e-3)
+    assert num[1] == pytest.approx(ref[1], rel=3e-3)
     assert num[0] < 0.0 < num[1]                  # restoring, ahead of e in rotation
 
 
@@ -35,8 +36,8 @@ def test_default_resolution_within_half_percent_up_to_0p8():
 def test_closed_form_reversed_rotation():
     num = short_bearing_film_numeric(MU, R, L, C, 0.5, 0.0, 0.0, -1000.0, 0.0, 256)
     ref = short_bearing_film_closed_form(MU, R, L, C, 0.5, 0.0, -1000.0, 0.0)
-    assert num[0] == pytest.approx(ref[0], rel=5e-3) and num[0] < 0
-    assert num[1] == pytest.approx(ref[1], rel=5e-3) and num[1] < 0
+    assert num[0] == pytest.approx(ref[0], rel=2e-3) and num[0] < 0     # 256 pts: 1e-4 measured
+    assert num[1] == pytest.approx(ref[1], rel=2e-3) and num[1] < 0
 
 
 def test_pure_squeeze_is_repulsive_and_matches_quadrature():
@@ -107,3 +108,34 @@ def test_solid_contact_only_below_threshold():
     e_deep = np.array([0.0, 0.999 * C, 0.0])
     F, T = land_contact(e_deep, *args)
     assert np.all(np.isfinite(F)) and math.isfinite(T)
+    # and past the cap it is the documented sum: film at eps_max = 0.95, penalty
+    # k (h_c - h_min) along -e, rub friction mu_cl Fs along the land's surface motion (+Z here:
+    # the cage is slower than the land); was only "finite"
+    Fr95, Ft95 = short_bearing_film_numeric(MU, R, L, C, 0.95, 0.0, 1200.0, 1000.0, 0.0, 64)
+    Fs = k * (h_c - 0.001 * C)
+    assert F[1] == pytest.approx(Fr95 - Fs, rel=1e-9)
+    assert F[2] == pytest.approx(Ft95 + 0.1 * Fs, rel=1e-9)       # tanh(5 m/s / 1 mm/s) = 1
+    assert F[0] == 0.0
+    T_fric = R * 0.1 * Fs                                          # arm R to the cage surface
+    assert T == pytest.approx(drag_torque(MU, R, L, C, 0.95, 1200.0, 1000.0) + T_fric, rel=1e-9)
+
+
+@pytest.mark.parametrize("eps", [0.3, 0.7])
+def test_seed_closed_forms_written_out_and_by_quadrature(eps):
+    # PHYSICS.md s.5 / seed 002, typed here (not taken from the module):
+    # F_r = mu U L^3 eps^2 / (C^2 (1 - eps^2)^2), F_t = pi mu U L^3 eps / (4 C^2 (1 - eps^2)^1.5),
+    # U = R Omega, Omega = w_land + w_cage - 2 phi'
+    wl, wc, phi_dot = 0.0, 1163.0, 150.0
+    Om = wl + wc - 2 * phi_dot
+    U = R * Om
+    Fr_seed = -MU * U * L ** 3 * eps ** 2 / (C ** 2 * (1 - eps ** 2) ** 2)     # restoring
+    Ft_seed = math.pi * MU * U * L ** 3 * eps / (4 * C ** 2 * (1 - eps ** 2) ** 1.5)
+    # and the same from scipy quadrature of p = mu L^3 (Om/2) C eps sin / h^3 on (0, pi)
+    p = lambda t: MU * L ** 3 * 0.5 * Om * C * eps * math.sin(t) / (C * (1 + eps * math.cos(t))) ** 3
+    Fr_q = R * integrate.quad(lambda t: p(t) * math.cos(t), 0, math.pi, epsrel=1e-12)[0]
+    Ft_q = R * integrate.quad(lambda t: p(t) * math.sin(t), 0, math.pi, epsrel=1e-12)[0]
+    assert Fr_q == pytest.approx(Fr_seed, rel=1e-9) and Ft_q == pytest.approx(Ft_seed, rel=1e-9)
+    cf = short_bearing_film_closed_form(MU, R, L, C, eps, wl, wc, phi_dot)
+    assert cf[0] == pytest.approx(Fr_seed, rel=1e-12) and cf[1] == pytest.approx(Ft_seed, rel=1e-12)
+    num = short_bearing_film_numeric(MU, R, L, C, eps, 0.0, wl, wc, phi_dot, 256)
+    assert num[0] == pytest.approx(Fr_seed, rel=1e-3) and num[1] == pytest.approx(Ft_seed, rel=1e-3)

@@ -16,6 +16,9 @@ def test_vogel_fit_spindle_oil_points():
     assert oil.viscosity(60.0) == pytest.approx(6.3e-3, rel=1e-10)
     # monotone and between the points
     assert 18.6e-3 > oil.viscosity(45.0) > 6.3e-3
+    # Barus law eta(T) exp(alpha p), written out at 100 MPa (alpha is the oil's input parameter)
+    assert oil.viscosity_at_pressure(60.0, 1e8) == pytest.approx(
+        6.3e-3 * math.exp(oil.pressure_viscosity() * 1e8), rel=1e-9)
 
 
 def test_vogel_fit_recovers_known_coefficients():
@@ -51,3 +54,12 @@ def test_hamrock_dowson_central_film_by_hand():
     assert ehl_central_film(Q, 2 * u, Rx, Ry, E, eta, alpha) / hc == pytest.approx(2 ** 0.67)
     hmin = ehl_minimum_film(Q, u, Rx, Ry, E, eta, alpha)
     assert 0.5 * hc < hmin < hc
+    # Hamrock & Dowson (1977) minimum film, written out here:
+    # H_min = 3.63 U^0.68 G^0.49 W^-0.073 (1 - exp(-0.68 k))
+    Hmin = 3.63 * U ** 0.68 * 4571.43 ** 0.49 * (500 / (228.571e9 * 3.5e-3 ** 2)) ** -0.073 \
+        * (1 - math.exp(-0.68 * k))
+    assert hmin == pytest.approx(Hmin * Rx, rel=1e-4)
+    assert ehl_minimum_film(Q, 2 * u, Rx, Ry, E, eta, alpha) / hmin == pytest.approx(2 ** 0.68)
+    # no film without load or entrainment
+    assert ehl_central_film(0.0, u, Rx, Ry, E, eta, alpha) == 0.0
+    assert ehl_minimum_film(Q, 0.0, Rx, Ry, E, eta, alpha) == 0.0

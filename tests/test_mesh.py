@@ -130,17 +130,19 @@ def test_reference_volumes_agree_with_each_other():
 @pytest.mark.parametrize("preset", [IMPROVED, BASELINE])
 def test_cad_volume_matches_quadrature(preset):
     case = load_case(preset)
-    assert cad_volume_mm3(check_crown(case)) == pytest.approx(quadrature_volume(case), rel=2e-3)
+    # measured -3.6e-5 (improved), -4.2e-5 (baseline); was 2e-3
+    assert cad_volume_mm3(check_crown(case)) == pytest.approx(quadrature_volume(case), rel=3e-4)
 
 
 def test_meshed_volume_matches_quadrature_and_qmc(improved_mesh):
     case, result = improved_mesh
     ref = quadrature_volume(case)
     info = json.loads(result.json_path.read_text())
-    assert info["volume_mm3"] == pytest.approx(ref, rel=0.01)          # gmsh (OCC) volume
-    assert info["volume_mesh_mm3"] == pytest.approx(ref, rel=0.01)     # sum over curved tets
-    assert info["volume_mesh_mm3"] == pytest.approx(qmc_volume(case), rel=0.01)
-    assert info["mass_g"] == pytest.approx(ref * 1e-9 * 1410.0 * 1e3, rel=0.01)
+    # measured |err| <= 6e-5 for all four (coarse 2.5 mm curved mesh); were 1 %
+    assert info["volume_mm3"] == pytest.approx(ref, rel=3e-4)          # gmsh (OCC) volume
+    assert info["volume_mesh_mm3"] == pytest.approx(ref, rel=1e-3)     # sum over curved tets
+    assert info["volume_mesh_mm3"] == pytest.approx(qmc_volume(case), rel=1e-3)
+    assert info["mass_g"] == pytest.approx(ref * 1e-9 * 1410.0 * 1e3, rel=3e-4)
 
 
 @pytest.mark.parametrize("over", [
@@ -156,7 +158,8 @@ def test_other_feasible_geometries_build_and_match_quadrature(over):
     with crown.gmsh_session() as gmsh:
         volume = crown.build_crown(gmsh, g)
         groups = crown.classify_surfaces(gmsh, g, volume)
-        assert gmsh.model.occ.getMass(3, volume) == pytest.approx(quadrature_volume(case), rel=2e-3)
+        # measured |err| <= 5.1e-5 over the three variants; was 2e-3
+        assert gmsh.model.occ.getMass(3, volume) == pytest.approx(quadrature_volume(case), rel=3e-4)
     assert all(groups[f"pocket_{j:02d}"] for j in range(1, g.n_pockets + 1))
     assert all(groups[k] for k in ("claw_tips", "back_face", "outer_cylinder", "bore", "claw_outer"))
     assert len(groups["claw_tips"]) == 2 * g.n_pockets                 # two claws per pocket
@@ -167,7 +170,7 @@ def test_simplified_variant_without_claws_above_beam_or_relief():
     over = ["cage.modification_radius_mm=0.0", "cage.beam_front_offset_mm=1.5", "cage.claw_length_mm=1.6"]
     case = load_case(IMPROVED, over)
     g = crown_geometry(case)           # no feasibility: this variant cannot retain a ball
-    assert cad_volume_mm3(g) == pytest.approx(quadrature_volume(case), rel=2e-3)
+    assert cad_volume_mm3(g) == pytest.approx(quadrature_volume(case), rel=3e-4)   # 8e-6 measured
 
 
 def _volumes(settings):
@@ -184,7 +187,8 @@ def _volumes(settings):
 def test_parameter_moves_volume_in_expected_direction(key, low, high, sign):
     v, q = _volumes([[f"cage.{key}={x}"] for x in (low, high)])
     assert sign * (v[1] - v[0]) > 0
-    assert v[1] - v[0] == pytest.approx(q[1] - q[0], rel=0.05, abs=0.5)   # by the predicted amount
+    # by the predicted amount: measured <= 0.42 % (0.5 mm^3); was rel 5 %
+    assert v[1] - v[0] == pytest.approx(q[1] - q[0], rel=0.02, abs=0.5)
 
 
 def test_pocket_clearance_does_not_move_the_envelope():
@@ -198,9 +202,14 @@ def test_zero_modification_radius_means_no_cut():
     cut = cad_volume_mm3(check_crown(load_case(IMPROVED)))
     none = cad_volume_mm3(check_crown(load_case(IMPROVED, ["cage.modification_radius_mm=0"])))
     # Z circular-segment grooves of depth h_r and chord 2 sqrt(2 R_m h_r − h_r²) across the section
-    Rm, hr, Z = 7.0, 1.0, 11
+    # straight grooves through the radial wall bore/2 .. OD/2 (preset: 28.0 .. 32.2 mm)
+    raw = load_case(IMPROVED).raw
+    c = raw["cage"]
+    Rm, hr, Z = c["modification_radius_mm"], c["relief_depth_mm"], raw["bearing"]["n_balls"]
+    assert (Rm, hr, Z) == (7.0, 1.0, 11)
     segment = Rm ** 2 * math.acos((Rm - hr) / Rm) - (Rm - hr) * math.sqrt(2 * Rm * hr - hr ** 2)
-    assert none - cut == pytest.approx(Z * segment * (32.2 - 28.0), rel=0.02)
+    wall = (c["outer_diameter_mm"] - c["bore_mm"]) / 2
+    assert none - cut == pytest.approx(Z * segment * wall, rel=5e-3)      # measured 0.15 % (was 2 %)
 
 
 # ---------- mesh content ----------

@@ -18,7 +18,14 @@ def test_stribeck_zero_clearance_radial(Z):
     # NSK / Stribeck: Q_max = 4.37 Fr / (Z cos alpha), zero clearance, point contact
     Fr = 3000.0
     r = quasi_static(D6208, DM6208, Z, 0.52, 0.52, 0.0, 0.0, *STEEL, Fr=Fr)
-    assert r.Q_i.max() * Z / Fr == pytest.approx(4.37, rel=0.02)
+    # published 4.37 is the Z -> inf limit 2 pi / B(1/2, 7/4) = 4.3701 (3 digits); the
+    # discrete Z = 11 value is 0.14 % lower, hence 0.5 % (was 2 %)
+    assert r.Q_i.max() * Z / Fr == pytest.approx(4.37, rel=5e-3)
+    # exact discrete Stribeck (zero clearance, delta_j = delta_r cos psi_j, Q ~ delta^1.5):
+    # Fr = sum Q_max cos^2.5 psi_j over the loaded balls, so Q_max Z / Fr = Z / sum cos^2.5
+    c = np.cos(2 * np.pi * np.arange(Z) / Z)
+    assert r.Q_i.max() * Z / Fr == pytest.approx(Z / np.sum(np.clip(c, 0, None) ** 2.5), rel=1e-9)
+    assert r.Q_i == pytest.approx(r.Q_i.max() * np.clip(c, 0, None) ** 1.5, rel=1e-9, abs=1e-9 * Fr)
     assert np.argmax(r.Q_i) == 0                       # ball at psi = 0 faces +Y load
     assert np.allclose(r.alpha_i, 0.0, atol=1e-9)
     # equilibrium: radial components add up to the load (a sum the solver never forms
@@ -56,10 +63,11 @@ def test_cwru_6205_defect_frequencies():
     # BPFI 5.4152, 2 BSF 4.7135 (x shaft speed), outer ring fixed
     D, dm, Z = 7.940e-3, 39.040e-3, 9
     n_c, n_ball = kinematic_speeds(D, dm, 0.0, 1.0, 0.0)
-    assert n_c == pytest.approx(0.39828, rel=1e-3)
-    assert Z * n_c == pytest.approx(3.5848, rel=1e-3)
-    assert Z * (1.0 - n_c) == pytest.approx(5.4152, rel=1e-3)
-    assert 2 * abs(n_ball) == pytest.approx(4.7135, rel=1e-3)
+    # measured: FTF +7.4e-5 (the mm values of CWRU's inch data round), the others < 1e-5
+    assert n_c == pytest.approx(0.39828, rel=2e-4)
+    assert Z * n_c == pytest.approx(3.5848, rel=1e-4)
+    assert Z * (1.0 - n_c) == pytest.approx(5.4152, rel=1e-4)
+    assert 2 * abs(n_ball) == pytest.approx(4.7135, rel=1e-4)
     assert n_ball < 0.0                                  # spins about -X
 
 

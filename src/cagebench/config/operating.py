@@ -258,8 +258,9 @@ def check_operating(case) -> None:
     if equivalent > 4.0 * c0:
         key = "operating.radial_load_n" if fr >= fa else "operating.axial_load_n"
         raise ConfigError(key, fr if fr >= fa else fa,
-                          f"a static equivalent load <= 4 C0 = {4 * c0:.0f} N (ISO 76 capacity of "
-                          f"this bearing; beyond it the contacts yield)")
+                          f"a static equivalent load <= 4 C0 = {4 * c0:.0f} N (four times the ISO 76 "
+                          f"static capacity C0, at which the permanent deformation is already "
+                          f"1e-4 D: beyond it the run is meaningless)")
     for name, v in (("inner_speed_rpm", op.inner_speed), ("outer_speed_rpm", op.outer_speed)):
         for x in programme_values(v):
             check_number(f"operating.{name}", x / RPM, -2e5, 2e5)

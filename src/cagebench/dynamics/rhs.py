@@ -36,6 +36,7 @@ from .state import (ACC_LAND_PV, ACC_POCKET_POWER, ACC_POCKET_PV, ACC_RACE_POWER
 from .traction import rolling_frame, strip_traction_full
 
 # ---- diagnostics layout: global block, then DG_BALL_SIZE per ball
+LAND_FILM_POINTS = 64   # π-film quadrature points (32 gives +3.6 % radial force at ε = 0.9)
 DG_LAND_FY = 0
 DG_LAND_FZ = 1
 DG_LAND_TORQUE = 2      # drag + rub torque on the cage about X
@@ -233,7 +234,7 @@ def land_forces(cage_pos, cage_vel, cage_w, land_pos, land_vel, land_w, guidance
     FL, TL, _, _, Fsolid, vslide, hmin = land_contact_full(
         cage_pos, cage_vel, cage_w[0], land_pos, land_vel, land_w, p[P_LAND_R],
         p[P_LAND_L], p[P_LAND_C], p[P_ETA], guidance, p[P_K_SOLID], p[P_MU_CL],
-        p[P_H_CONTACT], 0.95, p[P_VREG_CL], 32, p[P_C_SOLID])
+        p[P_H_CONTACT], 0.95, p[P_VREG_CL], LAND_FILM_POINTS, p[P_C_SOLID])
     for i in range(3):
         F_c[i] += FL[i]
         F_ring[i] -= FL[i]
