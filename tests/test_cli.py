@@ -73,7 +73,8 @@ BAD = [
     (["modes", CROWN, "--out", "{t}/out", "--temperature-c", "nan"], "--temperature-c"),
     (["modes", CROWN, "--out", "{t}/out", "--mesh", "{t}/nonexistent"], "--mesh"),
     (["modes", CROWN, "--out", "{t}/out", "--mesh", "{t}/empty-dir"], "--mesh"),
-    (["modes", CROWN, "--out", "{t}/out", "--mesh", "{t}/not.toml"], "--mesh"),
+    # (the mesh is read after the progress bar starts; a closed bar still leaves its text)
+    (["modes", CROWN, "--out", "{t}/out", "--mesh", "{t}/not.toml", "--no-progress"], "--mesh"),
     (["modes", CROWN, "--out", "{t}/a-file"], "--out"),
     (["modes", CROWN], "--out"),
     (["modes", WINDOW, "--out", "{t}/out"], "cage.type"),

@@ -77,10 +77,25 @@ def render_mesh(mesh_path, png_path, *, window_size=(1400, 1050), show_edges=Tru
     if title:
         p.add_text(title, font_size=11, color="black")
     png_path = Path(png_path)
-    png_path.parent.mkdir(parents=True, exist_ok=True)
-    p.screenshot(str(png_path))
-    p.close()
+    try:
+        image = p.screenshot(return_img=True)
+    finally:
+        p.close()
+    save_image(image, png_path)
     return png_path
+
+
+def save_image(image: np.ndarray, path) -> Path:
+    """Write an RGB(A) array atomically, in the format the suffix names (PNG without one)."""
+    from PIL import Image
+
+    from cagebench.atomic import atomic_path
+
+    path = Path(path)
+    fmt = Image.registered_extensions().get(path.suffix.lower(), "PNG")
+    with atomic_path(path) as tmp:
+        Image.fromarray(image).save(tmp, format=fmt)
+    return path
 
 
 def _cell_max(surf, point_values: np.ndarray) -> np.ndarray:

@@ -114,7 +114,12 @@ def load_case(path, overrides=()) -> Case:
     if not path.is_file():
         raise ConfigError("CONFIG", str(path), "an existing TOML file")
     try:
-        raw = tomllib.loads(path.read_text())
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as e:
+        why = e.strerror if isinstance(e, OSError) else f"not UTF-8 text: {e.reason} at byte {e.start}"
+        raise ConfigError("CONFIG", str(path), f"a readable TOML file ({why})") from None
+    try:
+        raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
         raise ConfigError("CONFIG", str(path), f"valid TOML ({e})") from None
     return parse_case(apply_overrides(raw, overrides), str(path))

@@ -5,6 +5,8 @@ import json
 import sys
 from pathlib import Path
 
+from cagebench.cli import number, output_dir
+
 
 def add_commands(subparsers, common):
     p = subparsers.add_parser(
@@ -17,24 +19,23 @@ def add_commands(subparsers, common):
     p.add_argument("--rigid-cage", action="store_true",
                    help="treat the cage as a rigid body (required until the flexible cage exists)")
     p.add_argument("--out", metavar="DIR", required=True, help="output directory")
-    p.add_argument("--t-end", metavar="S", type=float, default=None,
+    p.add_argument("--t-end", metavar="S", type=number("--t-end", lo=0, hi=100, lo_open=True, unit="s"),
+                   default=None,
                    help="simulated time [s] (default simulation.t_end_s)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.set_defaults(func=run_simulate)
 
 
 def run_simulate(case, args) -> int:
-    from cagebench.config import ConfigError
     from cagebench.config.operating import check_operating
 
     from .run import SimulationError, simulate
 
-    if args.t_end is not None and not (args.t_end > 0.0 and args.t_end <= 100.0):
-        raise ConfigError("--t-end", args.t_end, "a time in (0, 100] s")
     if not args.rigid_cage:
         print("cagebench simulate: the flexible cage is not available yet; pass --rigid-cage",
               file=sys.stderr)
         return 2
+    output_dir("--out", args.out)
     check_operating(case)
     try:
         res = simulate(case, Path(args.out), t_end=args.t_end, rigid_cage=True,

@@ -2,7 +2,11 @@
 from __future__ import annotations
 
 import json
-import math
+
+from cagebench.cli import number, output_dir
+
+MODES = number("--modes", lo=1, integer=True)
+TEMPERATURE = number("--temperature-c", unit="°C, inside the cage material's E(T) table")
 
 
 def add_commands(subparsers, common):
@@ -13,13 +17,14 @@ def add_commands(subparsers, common):
                     "flexible body (PHYSICS §6) and write flexbody.h5, modes.vtu, modes.json.")
     common(p)
     p.add_argument("--out", required=True, metavar="DIR", help="output directory")
-    p.add_argument("--modes", type=int, default=None, metavar="N",
+    p.add_argument("--modes", type=MODES, default=None, metavar="N",
                    help="number of flexible free-free modes (rigid modes excluded; default 26)")
-    p.add_argument("--temperature-c", type=float, default=None, metavar="T",
+    p.add_argument("--temperature-c", type=TEMPERATURE, default=None, metavar="T",
                    help="cage temperature in °C (default: the first entry of the E(T) table)")
     p.add_argument("--mesh", default=None, metavar="DIR",
                    help="use the mesh in DIR (cage.msh) instead of meshing the case")
-    p.add_argument("--frequency-limit-hz", type=float, default=None, metavar="F",
+    p.add_argument("--frequency-limit-hz", type=number("--frequency-limit-hz", lo=0, lo_open=True),
+                   default=None, metavar="F",
                    help="basis coordinates above F are quasi-static (default 10000)")
     p.add_argument("--render", action="store_true", help="also write modes.png (first six modes)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -31,40 +36,57 @@ def add_commands(subparsers, common):
         description="Inertia-relieved static solve of the full FE model and of the reduced body "
                     "under the centrifugal load at a cage speed and optional ball loads.")
     common(s)
-    s.add_argument("--speed-rpm", type=float, required=True, metavar="N",
+    s.add_argument("--speed-rpm", type=number("--speed-rpm", lo=0, unit="cage speed, r/min"),
+                   required=True, metavar="N",
                    help="cage speed in r/min (e.g. 11108 for 26000 r/min inner ring)")
     s.add_argument("--pocket-load", action="append", default=[], metavar="POCKET,DIRECTION,NEWTONS",
                    help="ball load on a pocket (repeatable), e.g. 1,+radial,50; directions "
                         "+/-circumferential, +/-axial, +/-radial (or +c -c +a -a +r -r)")
     s.add_argument("--out", required=True, metavar="DIR", help="output directory")
     s.add_argument("--mesh", default=None, metavar="DIR", help="use the mesh in DIR (cage.msh)")
-    s.add_argument("--modes", type=int, default=None, metavar="N", help="flexible modes (default 26)")
-    s.add_argument("--temperature-c", type=float, default=None, metavar="T",
+    s.add_argument("--modes", type=MODES, default=None, metavar="N", help="flexible modes (default 26)")
+    s.add_argument("--temperature-c", type=TEMPERATURE, default=None, metavar="T",
                    help="cage temperature in °C (default: the first entry of the E(T) table)")
     s.add_argument("--no-progress", action="store_true", help="no progress bar")
     s.set_defaults(func=run_static)
 
 
 def _n_modes(args):
-    from cagebench.config import ConfigError
-
     from .reduction import N_MODES
 
-    n = N_MODES if args.modes is None else args.modes
-    if n < 1:
-        raise ConfigError("--modes", n, "a whole number >= 1")
-    return n
+    return N_MODES if args.modes is None else args.modes      # >= 1: checked by MODES
+
+
+def _check_inputs(case, args):
+    """Everything that can be rejected before meshing and assembly: --out, --mesh, the
+    cage (a window cage is not meshed yet), --temperature-c against the E(T) table."""
+    from .pipeline import mesh_file
+
+    output_dir("--out", args.out)
+    if args.mesh is not None:
+        mesh_file(args.mesh)
+    else:
+        from cagebench.mesh import check_crown
+        check_crown(case)
+    if args.temperature_c is not None:
+        from cagebench.config import ConfigError
+
+        mat = case.materials.cage
+        try:
+            mat.youngs_modulus(args.temperature_c)
+        except ConfigError:
+            table = mat.youngs_modulus_table
+            raise ConfigError("--temperature-c", args.temperature_c,
+                              f"a temperature inside the E(T) table of {mat.key}, [{table[0][0]:g}, "
+                              f"{table[-1][0]:g}] °C, or {mat.key}.extrapolate = true") from None
 
 
 def run_modes(case, args) -> int:
-    from cagebench.config import ConfigError
-
     from .pipeline import build_flexbody
     from .reduction import FREQUENCY_LIMIT_HZ
 
     flim = FREQUENCY_LIMIT_HZ if args.frequency_limit_hz is None else args.frequency_limit_hz
-    if not (flim > 0 and math.isfinite(flim)):
-        raise ConfigError("--frequency-limit-hz", flim, "a positive number")
+    _check_inputs(case, args)
     body, summary = build_flexbody(case, args.out, _n_modes(args), args.temperature_c, args.mesh,
                                    frequency_limit_hz=flim, progress=not args.no_progress)
     if args.render:
@@ -80,14 +102,11 @@ def run_modes(case, args) -> int:
 
 
 def run_static(case, args) -> int:
-    from cagebench.config import ConfigError
-
     from .pipeline import static_case
     from .static import parse_pocket_load
 
-    if not (math.isfinite(args.speed_rpm) and args.speed_rpm >= 0):
-        raise ConfigError("--speed-rpm", args.speed_rpm, "a number >= 0 (cage speed, r/min)")
     loads = [parse_pocket_load(t, case.bearing.n_balls) for t in args.pocket_load]
+    _check_inputs(case, args)
     result = static_case(case, args.speed_rpm, loads, args.out, args.mesh, _n_modes(args),
                          args.temperature_c, progress=not args.no_progress)
     print(json.dumps({k: result[k] for k in ("full_von_mises_max_mpa", "reduced_von_mises_max_mpa",

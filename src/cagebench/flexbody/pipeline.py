@@ -18,14 +18,20 @@ def peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def case_mesh(case, mesh_dir=None, progress=False):
-    """(msh path, CrownGeometry or None) from a mesh directory or the mesher's cache."""
+def mesh_file(mesh_dir) -> Path:
+    """The cage.msh of a mesh directory (or a .msh file itself); ConfigError keyed --mesh."""
     from cagebench.config import ConfigError
 
+    path = Path(mesh_dir) / "cage.msh" if Path(mesh_dir).is_dir() else Path(mesh_dir)
+    if not path.is_file():
+        raise ConfigError("--mesh", str(mesh_dir), "a mesh directory holding cage.msh, or a .msh file")
+    return path
+
+
+def case_mesh(case, mesh_dir=None, progress=False):
+    """(msh path, CrownGeometry or None) from a mesh directory or the mesher's cache."""
     if mesh_dir is not None:
-        path = Path(mesh_dir) / "cage.msh" if Path(mesh_dir).is_dir() else Path(mesh_dir)
-        if not path.is_file():
-            raise ConfigError("--mesh", str(mesh_dir), "a mesh directory holding cage.msh, or a .msh file")
+        path = mesh_file(mesh_dir)
         try:
             from cagebench.mesh import load_geometry
             geometry = load_geometry(path.parent)
@@ -51,7 +57,14 @@ def full_model_of_case(case, mesh_dir=None, temperature_c=None, progress=False):
     path, geometry = case_mesh(case, mesh_dir, progress)
     from cagebench.fe.mesh_io import read_gmsh
 
-    femesh = read_gmsh(path)
+    try:
+        femesh = read_gmsh(path)
+    except Exception as e:          # gmsh raises bare Exceptions; a given mesh may be anything
+        if mesh_dir is None:
+            raise
+        from cagebench.config import ConfigError
+        why = " ".join(str(e).split())
+        raise ConfigError("--mesh", str(mesh_dir), f"a second-order Gmsh mesh of the cage ({why})") from None
     model = assemble_full_model(femesh, mat.youngs_modulus(T), mat.poisson_ratio(T), mat.density,
                                 mesh_path=path)
     return model, geometry, path
@@ -78,7 +91,11 @@ def build_flexbody(case, out_dir=None, n_modes: int = N_MODES, temperature_c=Non
     T_fe = temperature_c if (mat.poisson_varies and temperature_c is not None) else None
     bar = tqdm(total=6, desc="flexbody", unit="step", disable=not progress, leave=False)
     bar.set_description("mesh and assembly")
-    model, geometry, path = full_model_of_case(case, mesh_dir, T_fe, progress=False)
+    try:
+        model, geometry, path = full_model_of_case(case, mesh_dir, T_fe, progress=False)
+    except BaseException:
+        bar.close()                 # clear the bar's line: the error is then one clean line
+        raise
     bar.update(1)
     regions = surface_regions(geometry, model.basis.mesh.doflocs.T, model.surface)
     T_body = mat.reference_temperature_c if T_fe is None else T_fe
@@ -121,7 +138,18 @@ def static_case(case, speed_rpm: float, pocket_loads=(), out_dir=None, mesh_dir=
     t0 = time.perf_counter()
     mat = case.materials.cage
     bar = tqdm(total=6, desc="static", unit="step", disable=not progress, leave=False)
-    model, geometry, path = full_model_of_case(case, mesh_dir, temperature_c, progress=False)
+    try:
+        model, geometry, path = full_model_of_case(case, mesh_dir, temperature_c, progress=False)
+    except BaseException:
+        bar.close()                 # clear the bar's line: the error is then one clean line
+        raise
+    n_pockets = len(model.interfaces["names"])
+    outside = [j for j, _, _ in pocket_loads if not 1 <= j <= n_pockets]
+    if outside:                     # a given mesh may have fewer pockets than the bearing has balls
+        from cagebench.config import ConfigError
+        bar.close()
+        raise ConfigError("--pocket-load", f"pocket {outside[0]}", f"POCKET in 1..{n_pockets} "
+                                                                  f"(the pockets of the mesh {path})")
     bar.update(1)
     regions = surface_regions(geometry, model.basis.mesh.doflocs.T, model.surface)
     body = reduce(model, n_modes, surface_regions=regions, temperature_c=temperature_c,

@@ -49,8 +49,10 @@ def render_modes(body, path, n_modes: int = 6, amplitude_mm: float | None = None
         p.reset_camera()
         p.camera.zoom(1.25)
     p.set_background("white")
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    p.screenshot(str(path))
-    p.close()
-    return path
+    from cagebench.render import save_image
+
+    try:
+        image = p.screenshot(return_img=True)
+    finally:
+        p.close()
+    return save_image(image, path)

@@ -25,16 +25,19 @@ def parse_pocket_load(text: str, n_pockets: int):
     from cagebench.config import ConfigError
 
     parts = [p.strip() for p in str(text).split(",")]
-    allowed = f"POCKET,DIRECTION,NEWTONS with POCKET in 1..{n_pockets}, DIRECTION one of {', '.join(DIRECTIONS)}"
+    allowed = (f"POCKET,DIRECTION,NEWTONS with POCKET in 1..{n_pockets}, DIRECTION one of "
+               f"{', '.join(DIRECTIONS)} (or +c -c +a -a +r -r), NEWTONS a finite number >= 0 "
+               f"(the sign goes in DIRECTION)")
     if len(parts) != 3:
         raise ConfigError("--pocket-load", text, allowed)
     try:
         j, newtons = int(parts[0]), float(parts[2])
-    except ValueError:
+        k = direction_index(parts[1])
+    except ValueError:                     # ConfigError of direction_index is a ValueError too
         raise ConfigError("--pocket-load", text, allowed) from None
-    if not 1 <= j <= n_pockets or not math.isfinite(newtons):
+    if not 1 <= j <= n_pockets or not math.isfinite(newtons) or newtons < 0:
         raise ConfigError("--pocket-load", text, allowed)
-    return j, direction_index(parts[1]), newtons
+    return j, k, newtons
 
 
 def patch_loads(n_pockets: int, pocket_loads=()) -> np.ndarray:

@@ -7,6 +7,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from cagebench.cli import number, output_dir, output_file
+
+IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff")    # what pyvista writes
+
 
 def add_commands(subparsers, common):
     p = subparsers.add_parser("mesh", help="build and mesh the crown cage (cage.msh, cage.vtu, mesh.json)",
@@ -15,10 +19,10 @@ def add_commands(subparsers, common):
     common(p)
     p.add_argument("--out", metavar="DIR", default=None,
                    help="output directory (default: the mesh cache meshes/<content hash>/)")
-    p.add_argument("--size", metavar="MM", type=float, default=None,
-                   help="global element size in mm (default: mesh.size_mm)")
-    p.add_argument("--order", type=int, choices=(1, 2), default=None,
-                   help="element order (default: mesh.order, 2 = curved tetra10)")
+    p.add_argument("--size", metavar="MM", type=number("--size", lo=0.05, hi=20.0, unit="mm"),
+                   default=None, help="global element size in mm, 0.05 ... 20 (default: mesh.size_mm)")
+    p.add_argument("--order", metavar="{1,2}", type=number("--order", integer=True, choices=(1, 2)),
+                   default=None, help="element order (default: mesh.order, 2 = curved tetra10)")
     p.add_argument("--force", action="store_true", help="re-mesh even if DIR holds the same mesh")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=cmd_mesh)
@@ -42,7 +46,11 @@ def add_commands(subparsers, common):
 
 
 def cmd_mesh(case, args) -> int:
-    from . import mesh_case
+    from . import check_crown, mesh_case
+
+    check_crown(case)                     # window cages, infeasible geometry: before any output
+    if args.out is not None:
+        output_dir("--out", args.out)
 
     r = mesh_case(case, args.out, size_mm=args.size, order=args.order,
                   progress=not getattr(args, "quiet", False), force=getattr(args, "force", False))
@@ -77,13 +85,20 @@ def cmd_check(case, args) -> int:
 
 
 def cmd_render_mesh(case, args) -> int:
-    from cagebench.render import render_mesh
+    from cagebench.config import ConfigError
 
+    output_file("--out", args.out, suffixes=IMAGE_SUFFIXES)
     if args.mesh:
         directory = Path(args.mesh)
+        if not (directory / "cage.vtu").is_file():
+            raise ConfigError("--mesh", args.mesh, "a mesh directory holding cage.vtu "
+                                                   "(cagebench mesh CONFIG --out DIR)")
     else:
-        from . import mesh_case
+        from . import check_crown, mesh_case
+        check_crown(case)
         directory = mesh_case(case, progress=True).directory
+    from cagebench.render import render_mesh
+
     png = render_mesh(directory / "cage.vtu", args.out, colour_by=args.colour_by, title=case.name)
     print(f"wrote {png}")
     return 0
