@@ -21,6 +21,7 @@ import tempfile
 from pathlib import Path
 
 from .config import ConfigError, load_case
+from .config.reader import range_text
 
 # stage modules that contribute commands: each has add_commands(subparsers, common)
 COMMAND_MODULES = ("cagebench.mesh.cli", "cagebench.flexbody.cli", "cagebench.dynamics.cli")
@@ -38,16 +39,6 @@ class FlagError(Exception):
         self.error = error
 
 
-def _range_text(lo, hi, lo_open, hi_open) -> str:
-    if lo is not None and hi is not None:
-        return f" in {'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
-    if lo is not None:
-        return f" {'>' if lo_open else '>='} {lo:g}"
-    if hi is not None:
-        return f" {'<' if hi_open else '<='} {hi:g}"
-    return ""
-
-
 def _either(options) -> str:
     """'1 or 2', '.png, .jpg or .bmp'."""
     return " or ".join(", ".join(str(o) for o in options).rsplit(", ", 1))
@@ -61,7 +52,7 @@ def number(flag: str, *, lo=None, hi=None, lo_open=False, hi_open=False, integer
     if choices is not None:
         allowed = _either(choices)
     else:
-        allowed = ("a whole number" if integer else "a number") + _range_text(lo, hi, lo_open, hi_open)
+        allowed = ("a whole number" if integer else "a number") + range_text(lo, hi, lo_open, hi_open)
     if unit:
         allowed += f" ({unit})"
 

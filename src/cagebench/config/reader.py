@@ -39,7 +39,7 @@ class Section:
         if v is None:
             if allow_none:
                 return None
-            raise ConfigError(self.key(k), "<missing>", f"a number{_range_text(lo, hi, lo_open, hi_open)}")
+            raise ConfigError(self.key(k), "<missing>", f"a number{range_text(lo, hi, lo_open, hi_open)}")
         check_number(self.key(k), v, lo, hi, lo_open, hi_open)
         return float(v) * scale
 
@@ -47,9 +47,9 @@ class Section:
         v = self.raw(k, default)
         if isinstance(v, bool) or not isinstance(v, int):
             raise ConfigError(self.key(k), v if v is not None else "<missing>",
-                              f"a whole number{_range_text(lo, hi, False, False)}")
+                              f"a whole number{range_text(lo, hi, False, False)}")
         if (lo is not None and v < lo) or (hi is not None and v > hi):
-            raise ConfigError(self.key(k), v, f"a whole number{_range_text(lo, hi, False, False)}")
+            raise ConfigError(self.key(k), v, f"a whole number{range_text(lo, hi, False, False)}")
         return v
 
     def choice(self, k: str, options: Iterable[str], default=None) -> str:
@@ -94,18 +94,19 @@ class Section:
                               "a known key of [" + self.name + "]: " + ", ".join(sorted(self.used)))
 
 
-def _range_text(lo, hi, lo_open, hi_open) -> str:
+def range_text(lo, hi, lo_open=False, hi_open=False) -> str:
+    """' in [lo, hi]', ' > lo', ... for the 'allowed' part of a ConfigError."""
     if lo is not None and hi is not None:
-        return f" in {'(' if lo_open else '['}{lo}, {hi}{')' if hi_open else ']'}"
+        return f" in {'(' if lo_open else '['}{lo:g}, {hi:g}{')' if hi_open else ']'}"
     if lo is not None:
-        return f" {'>' if lo_open else '>='} {lo}"
+        return f" {'>' if lo_open else '>='} {lo:g}"
     if hi is not None:
-        return f" {'<' if hi_open else '<='} {hi}"
+        return f" {'<' if hi_open else '<='} {hi:g}"
     return ""
 
 
 def check_number(key, v, lo=None, hi=None, lo_open=False, hi_open=False):
-    text = "a finite number" + _range_text(lo, hi, lo_open, hi_open)
+    text = "a finite number" + range_text(lo, hi, lo_open, hi_open)
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
         raise ConfigError(key, v, text)
     if lo is not None and (v < lo or (lo_open and v == lo)):
