@@ -288,7 +288,25 @@ def initial_state(case, model: Model, start: str | None = None) -> tuple[np.ndar
                   static_residual=max(q.residual for q in rows_qs), static_Q_inner=Qi.tolist(),
                   static_Q_outer=Qo.tolist(),
                   axial_reaction=rows_qs[0].info.get("axial_reaction"), rows=model.n_rows)
+    if refined is not None and "axial" in case.operating.inner_ring_held:
+        record["axial_reaction"] = held_axial_reaction(model, y)   # of the refined start
     return y, record
+
+
+def held_axial_reaction(model: Model, y) -> float:
+    """Thrust the shaft supplies to a ring held axially, in state y: the axial force of all
+    contacts on the ring, from the RHS with the ring released (traction and cage off, as
+    in `refine_static`), less the external load and the ring's weight."""
+    from .rhs import DG_FEXT
+
+    p, ip = model.p.copy(), model.ip.copy()
+    ip[IP_TRACTION], ip[IP_CAGE_ON], p[P_RACE_DAMP] = -1, 0, 0.0
+    ip[IP_RING_FREE] = 0b11111
+    dy, diag = np.zeros_like(y), np.zeros(diag_size(model.n_balls, model.n_rows))
+    rhs(0.0, y, dy, p, ip, model.tab, model.rows, diag)
+    m_r = p[P_M_RING]
+    contact_x = m_r * dy[RING_RATE] - m_r * p[P_GX] - diag[DG_FEXT]
+    return float(-contact_x)
 
 
 def tolerances(case, model: Model, rtol=None, atol=None):
