@@ -49,8 +49,8 @@ def half_strip_in_annulus(a, rb, ro):
     return f(ro) - f(rb)
 
 
-def quadrature_volume(case):
-    """∫ A(x) dx of the cross-section areas, from the raw [bearing]/[cage] tables (mm)."""
+def crown_dimensions(case):
+    """The definitions of docs/geometry.md, from the raw [bearing]/[cage] tables (mm)."""
     b, c = case.raw["bearing"], case.raw["cage"]
     D, Z, rp = b["ball_diameter_mm"], b["n_balls"], b["pitch_diameter_mm"] / 2
     Rp = (D + c["pocket_clearance_mm"]) / 2
@@ -58,6 +58,12 @@ def quadrature_volume(case):
     rb, ro = c["bore_mm"] / 2, c["outer_diameter_mm"] / 2
     xb, xf, Lc = -(D / 2 + c["bottom_thickness_mm"]), c.get("beam_front_offset_mm", 0.0), c["claw_length_mm"]
     Rm, hr = c.get("modification_radius_mm", 0.0), c.get("relief_depth_mm", 1.0)
+    return Z, rp, Rp, Ro, rb, ro, xb, xf, Lc, Rm, hr
+
+
+def quadrature_volume(case):
+    """∫ A(x) dx of the cross-section areas, from the raw [bearing]/[cage] tables (mm)."""
+    Z, rp, Rp, Ro, rb, ro, xb, xf, Lc, Rm, hr = crown_dimensions(case)
     xc = xb - Rm + hr
     sec = lambda R, x: math.sqrt(max(R * R - x * x, 0.0))   # noqa: E731
 
@@ -77,13 +83,7 @@ def quadrature_volume(case):
 
 def qmc_volume(case, m=17):
     """Quasi-Monte-Carlo point-in-solid estimate, uniform in the annulus slab (mm³)."""
-    b, c = case.raw["bearing"], case.raw["cage"]
-    D, Z, rp = b["ball_diameter_mm"], b["n_balls"], b["pitch_diameter_mm"] / 2
-    Rp = (D + c["pocket_clearance_mm"]) / 2
-    Ro = D / 2 + c.get("claw_thickness_mm", 1.5)
-    rb, ro = c["bore_mm"] / 2, c["outer_diameter_mm"] / 2
-    xb, xf, Lc = -(D / 2 + c["bottom_thickness_mm"]), c.get("beam_front_offset_mm", 0.0), c["claw_length_mm"]
-    Rm, hr = c.get("modification_radius_mm", 0.0), c.get("relief_depth_mm", 1.0)
+    Z, rp, Rp, Ro, rb, ro, xb, xf, Lc, Rm, hr = crown_dimensions(case)
     u = qmc.Sobol(3, scramble=True, seed=7).random_base2(m)
     r = np.sqrt(rb ** 2 + u[:, 0] * (ro ** 2 - rb ** 2))
     t = 2 * np.pi * u[:, 1]

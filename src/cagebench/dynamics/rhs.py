@@ -125,6 +125,19 @@ def pocket_positions(y, p, ip, c0, P, V):
 
 
 @numba.njit(cache=True)
+def groove_centre(e0, e1, e2, th_y, th_z, r_c, x_c):
+    """Groove curvature centre relative to the ring centre, in the inertial frame, for a
+    ball at e from the ring centre; (r_c, x_c) is the centre in the ring frame, in the
+    ball's azimuthal plane, and the ring is tilted by theta = (0, th_y, th_z) (small)."""
+    l1 = e1 - th_z * e0
+    l2 = e2 + th_y * e0
+    psi = math.atan2(l2, l1)
+    cl0, cl1, cl2 = x_c, r_c * math.cos(psi), r_c * math.sin(psi)
+    # c = c_l + theta x c_l
+    return cl0 + th_y * cl2 - th_z * cl1, cl1 + th_z * cl0, cl2 - th_y * cl0
+
+
+@numba.njit(cache=True)
 def race_contact(b, v, w, ring_pos, ring_vel, ring_w, th_y, th_z, r_c, x_c, f, inner,
                  E_eff, p, ip, Fb, Mb, Fr, Mr, sign=1.0):
     """One ball-race contact: adds force/moment on the ball (Fb, Mb about its centre)
@@ -133,14 +146,7 @@ def race_contact(b, v, w, ring_pos, ring_vel, ring_w, th_y, th_z, r_c, x_c, f, i
     D = p[P_D]
     # ball centre in the ring frame (small tilt theta = (0, th_y, th_z))
     e0, e1, e2 = b[0] - ring_pos[0], b[1] - ring_pos[1], b[2] - ring_pos[2]
-    l1 = e1 - th_z * e0
-    l2 = e2 + th_y * e0
-    psi = math.atan2(l2, l1)
-    cl0, cl1, cl2 = x_c, r_c * math.cos(psi), r_c * math.sin(psi)
-    # groove curvature centre back in the inertial frame: c = ring + c_l + theta x c_l
-    k0 = cl0 + th_y * cl2 - th_z * cl1
-    k1 = cl1 + th_z * cl0
-    k2 = cl2 - th_y * cl0
+    k0, k1, k2 = groove_centre(e0, e1, e2, th_y, th_z, r_c, x_c)
     d0, d1, d2 = e0 - k0, e1 - k1, e2 - k2
     dist = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
     delta = dist - (f - 0.5) * D                       # PHYSICS.md §2
@@ -435,13 +441,7 @@ def mechanical_energy(y, p, ip):
                     rp0, rp1, rp2 = 0.0, 0.0, 0.0
                     ty, tz, r_c, x_c, f = 0.0, 0.0, p[P_ROC], x_o, p[P_FO]
                 e0, e1, e2 = y[o] - rp0, y[o + 1] - rp1, y[o + 2] - rp2
-                l1 = e1 - tz * e0
-                l2 = e2 + ty * e0
-                psi = math.atan2(l2, l1)
-                cl0, cl1, cl2 = x_c, r_c * math.cos(psi), r_c * math.sin(psi)
-                k0 = cl0 + ty * cl2 - tz * cl1
-                k1 = cl1 + tz * cl0
-                k2 = cl2 - ty * cl0
+                k0, k1, k2 = groove_centre(e0, e1, e2, ty, tz, r_c, x_c)
                 dist = math.sqrt((e0 - k0) ** 2 + (e1 - k1) ** 2 + (e2 - k2) ** 2)
                 delta = dist - (f - 0.5) * D
                 if delta > 0.0:
