@@ -5,7 +5,7 @@ import json
 
 from cagebench.cli import number, output_dir
 
-MODES = number("--modes", lo=1, integer=True)
+MODES = number("--modes", lo=1, hi=300, integer=True)   # each mode costs n_dof × 8 B × a few copies
 TEMPERATURE = number("--temperature-c", unit="°C, inside the cage material's E(T) table")
 
 
