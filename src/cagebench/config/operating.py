@@ -116,12 +116,14 @@ class Lubricant:
     viscosity: float | None        # Pa s, constant (None: from the Vogel law)
     vogel: tuple | None            # (A [Pa s], B [°C], C [°C]) of eta = A exp(B / (T + C))
     pressure_viscosity: float      # alpha [1/Pa]
-    race_traction: Traction
+    race_traction: Traction        # both race contacts, unless overridden below
     race_damping: str              # none | hunt-crossley | linear
     race_damping_value: float      # c_r [s/m] (Hunt-Crossley) or c [N s/m] (linear)
     pocket: PocketContact
     land: LandContact
     raw: dict = field(default_factory=dict)
+    inner_race_traction: Traction | None = None   # ball–inner race (default: race_traction)
+    outer_race_traction: Traction | None = None   # ball–outer race (default: race_traction)
 
     def viscosity_at(self, temperature_c: float) -> float:
         """Dynamic viscosity [Pa s]: the constant, or Vogel eta = A exp(B / (T + C))."""
@@ -169,6 +171,17 @@ def parse_lubricant(s: Section) -> Lubricant:
         eta = 0.01                  # 10 mPa s, a light spindle oil
     alpha = s.number("pressure_viscosity_per_pa", 1.5e-8, lo=0.0, hi=1e-6)
     race = _traction(s.sub("race_traction"))
+    per_race = {}
+    for k in ("inner_race_traction", "outer_race_traction"):   # traction chosen per contact
+        if s.has(k):
+            t = _traction(s.sub(k))
+            if "none" in (t.model, race.model):
+                raise ConfigError(s.key(k + ".model") if t.model == "none" else s.key("race_traction.model"),
+                                  "none", "one of the four traction models here; switch traction off "
+                                  "with race_traction.model = \"none\" and no per-race tables")
+            per_race[k] = t
+        else:
+            per_race[k] = race
     damping = s.choice("race_damping", RACE_DAMPING, "none")
     damping_value = s.number("race_damping_value", 0.0, lo=0.0, hi=1e6)
     p = s.sub("pocket")
@@ -189,7 +202,8 @@ def parse_lubricant(s: Section) -> Lubricant:
         specific_wear_rate=g.number("specific_wear_rate_mm3_nm", 1e-6, lo=0.0, hi=1.0, scale=1e-9))
     g.finish()
     s.finish()
-    return Lubricant(name, eta, vogel, alpha, race, damping, damping_value, pocket, land, dict(s.table))
+    return Lubricant(name, eta, vogel, alpha, race, damping, damping_value, pocket, land, dict(s.table),
+                     **per_race)
 
 
 # ---------------------------------------------------------------- [simulation]

@@ -59,12 +59,13 @@ P_GX = 35            # gravity vector (3)
 P_ROT_PHASE = 38
 P_CONTACT_RADIUS_I = 39   # deformed-surface radius for the strip method
 P_CONTACT_RADIUS_O = 40
-P_TRACTION = 41      # 6 traction parameters (race contacts)
+P_TRACTION = 41      # 6 traction parameters of the ball–inner race contacts
 P_ROW_X = 47         # axial position of row r's pitch plane (2)
 P_ROW_SIGN = 49      # +1: the row carries a +X thrust of the shaft, -1: mirrored (2)
 P_ROW_SHIFT = 51     # axial shift of row r's inner groove centres on the shaft (preload) (2)
-P_LINEAR = 53        # start of an n x n matrix for the analytic test ODE (KIND_LINEAR)
-N_P = 53
+P_TRACTION_OUTER = 53  # 6 traction parameters of the ball–outer race contacts
+P_LINEAR = 59        # start of an n x n matrix for the analytic test ODE (KIND_LINEAR)
+N_P = 59
 
 # ---- integer parameters ip[...]
 IP_KIND = 0          # KIND_BEARING or KIND_LINEAR (integrator tests)
@@ -73,12 +74,13 @@ IP_NMODES = 2
 IP_RING_FREE = 3     # bit mask over x, y, z, theta_y, theta_z
 IP_CAGE_ON = 4       # 0: no cage (balls only), 1: rigid cage
 IP_GUIDANCE = 5      # -1 ball guided, 0 outer land, 1 inner land
-IP_TRACTION = 6      # traction model id, -1 = off
+IP_TRACTION = 6      # traction model id of the inner race contacts; -1 = all traction off
 IP_NSTRIPS = 7
 IP_RACE_DAMP_MODEL = 8
 IP_NLIN = 9          # size of the analytic test system
 IP_ROWS = 10         # rows on the shaft: 1, or 2 for a pair
-N_IP = 11
+IP_TRACTION_OUTER = 11  # traction model id of the outer race contacts
+N_IP = 12
 
 KIND_BEARING = 0
 KIND_LINEAR = 1
@@ -251,9 +253,9 @@ def build_model(case, rigid_cage=True, gravity=None) -> Model:
     p[P_ROT_PHASE] = op.rotating_load_phase
     p[P_CONTACT_RADIUS_I] = deformed_surface_radius(D, b.inner_groove_curvature)
     p[P_CONTACT_RADIUS_O] = deformed_surface_radius(D, b.outer_groove_curvature)
-    tid, tpar = traction_vector(lub.race_traction)
-    ip[IP_TRACTION] = tid
-    p[P_TRACTION:P_TRACTION + 6] = tpar
+    ip[IP_TRACTION], p[P_TRACTION:P_TRACTION + 6] = traction_vector(lub.inner_race_traction)
+    ip[IP_TRACTION_OUTER], p[P_TRACTION_OUTER:P_TRACTION_OUTER + 6] = traction_vector(
+        lub.outer_race_traction)
     ip[IP_KIND], ip[IP_Z], ip[IP_NMODES] = KIND_BEARING, Z, 0
     ip[IP_RING_FREE] = ring_free_mask(op.inner_ring_held)
     ip[IP_CAGE_ON] = 1 if rigid_cage else 0

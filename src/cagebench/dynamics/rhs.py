@@ -20,14 +20,14 @@ import numpy as np
 
 from . import programmes as prog
 from .bodies import (IP_CAGE_ON, IP_GUIDANCE, IP_KIND, IP_NLIN, IP_NMODES, IP_NSTRIPS, IP_ROWS,
-                     IP_RACE_DAMP_MODEL, IP_RING_FREE, IP_TRACTION, IP_Z, KIND_LINEAR,
+                     IP_RACE_DAMP_MODEL, IP_RING_FREE, IP_TRACTION, IP_TRACTION_OUTER, IP_Z, KIND_LINEAR,
                      P_C_SOLID, P_CBC, P_CONTACT_RADIUS_I, P_CONTACT_RADIUS_O, P_D, P_DM,
                      P_EI, P_EO, P_ETA, P_FI, P_FO, P_GAP, P_GX, P_H_CONTACT, P_IT_CAGE,
                      P_IT_RING, P_IX_CAGE, P_IX_RING, P_J_BALL, P_K_SOLID, P_KC, P_KN,
                      P_LAND_C, P_LAND_L, P_LAND_R, P_LINEAR, P_M_BALL, P_M_CAGE, P_M_RING,
                      P_MU_BC, P_MU_CL, P_R_POCKET, P_RACE_DAMP, P_RIC, P_ROC, P_ROT_PHASE,
                      P_ROW_SHIFT, P_ROW_SIGN, P_ROW_X,
-                     P_TRACTION, P_VREG_BC, P_VREG_CL, P_XIC, P_XOC)
+                     P_TRACTION, P_TRACTION_OUTER, P_VREG_BC, P_VREG_CL, P_XIC, P_XOC)
 from .guide_land import land_contact_full
 from .hertz import hertz_constants, hertz_point_contact, race_curvature
 from .pocket import pocket_contact_full
@@ -178,13 +178,15 @@ def race_contact(b, v, w, ring_pos, ring_vel, ring_w, th_y, th_z, r_c, x_c, f, i
     Mr[1] += Q * (x2 * n[0] - x0 * n[2])
     Mr[2] += Q * (x0 * n[1] - x1 * n[0])
     power = 0.0
-    model = ip[IP_TRACTION]
+    # traction law chosen per contact (inner / outer race); ip[IP_TRACTION] < 0: all off
+    model = ip[IP_TRACTION] if inner or ip[IP_TRACTION] < 0 else ip[IP_TRACTION_OUTER]
     if model >= 0 and Q > 0.0:
         e_roll, e_trans = rolling_frame(n, ax)
         rc = p[P_CONTACT_RADIUS_I] if inner else p[P_CONTACT_RADIUS_O]
+        t0 = P_TRACTION if inner else P_TRACTION_OUTER
         Ft, Mt, power = strip_traction_full(n, e_roll, e_trans, a, bb, Q, b, v, w, ring_pos,
                                             ring_vel, ring_w, rb, model,
-                                            p[P_TRACTION:P_TRACTION + 6], rc, ip[IP_NSTRIPS], 1)
+                                            p[t0:t0 + 6], rc, ip[IP_NSTRIPS], 1)
         for i in range(3):
             Fb[i] += Ft[i]
             Mb[i] += Mt[i]
