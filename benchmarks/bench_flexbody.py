@@ -30,7 +30,7 @@ def main(argv=None) -> int:
     ap.add_argument("--config", default=str(ROOT / "geometry" / "6208-crown-improved.toml"))
     ap.add_argument("--size", type=float, default=None, help="global mesh size, mm (default: preset)")
     ap.add_argument("--refine", type=float, default=None, help="refine size, mm (default: size/2)")
-    ap.add_argument("--out", default=str(ROOT / "benchmarks" / "out" / "flexbody"))
+    ap.add_argument("--out", default=str(ROOT / "results" / "bench" / "flexbody"))
     ap.add_argument("--cache", default=None, help="mesh cache directory (default: the mesher's)")
     ap.add_argument("--static", action="store_true",
                     help="instead: full vs reduced static check (centrifugal at 11 108 r/min and "
