@@ -51,12 +51,18 @@ def petroff(mu, R_land, L, C, eps, w_land, w_cage):
 
 
 def land_geometry(case):
-    """(R, C) of the guiding surface from the drawing dimensions: cage OD against the
-    outer-ring land, or cage bore against the inner-ring land."""
-    b, c = case.bearing, case.cage
+    """(R, C) of the guiding surface from the drawing dimensions grown to the operating
+    temperature, L (1 + α ΔT) (PHYSICS.md §8): cage OD against the outer-ring land, or
+    cage bore against the inner-ring land."""
+    b, c, m, op = case.bearing, case.cage, case.materials, case.operating
+    dT = op.temperature_c - op.dimension_temperature_c
+    cage = 1 + m.cage.thermal_expansion * dT
+    ring = 1 + m.rings.thermal_expansion * dT
     if c.guidance == "outer-land":
-        return 0.5 * c.outer_diameter, 0.5 * (b.outer_land_diameter - c.outer_diameter)
-    return 0.5 * c.bore, 0.5 * (c.bore - b.inner_land_diameter)
+        R = 0.5 * c.outer_diameter * cage
+        return R, 0.5 * b.outer_land_diameter * ring - R
+    R = 0.5 * c.bore * cage
+    return R, R - 0.5 * b.inner_land_diameter * ring
 
 
 def land_width(case, model):

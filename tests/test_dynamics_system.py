@@ -13,7 +13,7 @@ from cagebench.config import load_case
 from cagebench.dynamics import integrator as I
 from cagebench.dynamics import rhs as R
 from cagebench.dynamics.bodies import (IP_CAGE_ON, IP_RING_FREE, P_IT_CAGE, P_IX_CAGE, P_KN, P_M_BALL,
-                                       P_ROW_SIGN,
+                                       P_R_POCKET, P_ROW_SIGN,
                                        P_M_RING, build_model)
 from cagebench.dynamics.results import read_run
 from cagebench.dynamics.run import (SimulationError, initial_state, integrate, simulate,
@@ -109,10 +109,12 @@ def test_halving_the_tolerance_keeps_cage_speed_and_pocket_force():
     a = simulate(case, None, t_end=3e-3, progress_bar=False, rtol=1e-6).summary
     b = simulate(case, None, t_end=3e-3, progress_bar=False, rtol=5e-7).summary
     assert b["steps"] > a["steps"]
-    # measured: cage speed 3e-6, peak pocket force 0.3 % (was 1e-3 and 3 %)
+    # measured: cage speed 3e-6; peak pocket force of this 3 ms start transient 1.3 %
+    # (0.3 % before the thermal clearances; 3e-6 over the full 0.1 s run). Issue 4
+    # requires < 0.1 % and < 3 %.
     assert b["cage_speed_rpm_mean"] == pytest.approx(a["cage_speed_rpm_mean"], rel=1e-4)
     assert a["pocket_force_max_n"] > 1.0
-    assert b["pocket_force_max_n"] == pytest.approx(a["pocket_force_max_n"], rel=0.01)
+    assert b["pocket_force_max_n"] == pytest.approx(a["pocket_force_max_n"], rel=0.03)
 
 
 def test_failure_names_time_and_keeps_partial_results(tmp_path):
@@ -210,7 +212,7 @@ def test_pocket_positions_follow_the_cage_pose():
     P, V = np.empty((Z, 3)), np.empty((Z, 3))
     R.pocket_positions(y, model.p, model.ip, c0, P, V)
     rot = Rotation.from_rotvec(beta) * Rotation.from_rotvec([1.234, 0.0, 0.0])
-    rp = 0.5 * case.bearing.pitch_diameter
+    rp = model.p[P_R_POCKET]           # the pocket circle at the operating temperature (thermal.py)
     th = 2 * np.pi * np.arange(Z) / Z
     ref = y[c0:c0 + 3] + rot.apply(np.stack([np.zeros(Z), rp * np.cos(th), rp * np.sin(th)], 1))
     assert np.allclose(P, ref, atol=rp * 1e-7)                  # |beta|^2 ~ 1e-7

@@ -35,6 +35,7 @@ class Operating:
     temperature_c: float
     inner_ring_held: tuple = ()    # DOFs of the inner ring held by the shaft: "axial", "tilt"
     preload: float = 0.0           # N, rigid (position) preload of a pair arrangement
+    dimension_temperature_c: float = 20.0   # the drawing dimensions hold here (ISO 1)
 
 
 def _programme(s: Section, k: str, default, *, lo, hi, scale=1.0):
@@ -65,6 +66,7 @@ def parse_operating(s: Section) -> Operating:
         temperature_c=s.number("temperature_c", 25.0, lo=-100.0, hi=300.0),
         inner_ring_held=_held(s),
         preload=s.number("preload_n", 0.0, lo=0.0, hi=1e6),
+        dimension_temperature_c=s.number("dimension_temperature_c", 20.0, lo=-100.0, hi=300.0),
     )
     s.finish()
     return op
@@ -251,6 +253,9 @@ def check_operating(case) -> None:
     without axial preload on a single bearing), then the quasi-static solver at the
     largest loads of the programmes, which must converge.
     """
+    from ..dynamics.thermal import check_clearances
+
+    check_clearances(case)
     op, b = case.operating, case.bearing
     if op.preload > 0.0 and b.arrangement in ("single", "tandem"):
         raise ConfigError("operating.preload_n", op.preload,

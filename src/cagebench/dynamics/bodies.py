@@ -17,6 +17,7 @@ import numpy as np
 from . import programmes as prog
 from .hertz import HUNT_CROSSLEY, LINEAR, effective_modulus
 from .quasistatic import groove_centres  # one definition of the groove geometry
+from .thermal import clearances
 from .state import state_size
 
 # ---- float parameters p[...]
@@ -226,20 +227,20 @@ def build_model(case, rigid_cage=True, gravity=None) -> Model:
     p[P_M_CAGE] = m_cage
     p[P_IX_CAGE] = 0.5 * m_cage * (ri * ri + ro * ro)
     p[P_IT_CAGE] = m_cage * (3 * (ri * ri + ro * ro) + length ** 2) / 12.0
-    Rp = c.pocket_radius(D)
-    p[P_R_POCKET], p[P_GAP] = 0.5 * dm, Rp - 0.5 * D
+    hot = clearances(case)                          # PHYSICS.md §8: clearances at T
+    p[P_R_POCKET], p[P_GAP] = hot.pocket_circle_radius, hot.pocket_gap
     p[P_KC] = lub.pocket.film_stiffness
-    p[P_KN] = ball_in_concave_sphere_Kn(D, Rp, Eb, nub, mat.cage.youngs_modulus(T),
-                                        mat.cage.poisson_ratio(T))
+    p[P_KN] = ball_in_concave_sphere_Kn(hot.ball_diameter, hot.pocket_radius, Eb, nub,
+                                        mat.cage.youngs_modulus(T), mat.cage.poisson_ratio(T))
     p[P_CBC], p[P_MU_BC], p[P_VREG_BC] = (lub.pocket.damping, lub.pocket.friction,
                                           lub.pocket.regularisation_speed)
     # guide land (docs/dynamics.md: land width = min(cage length, (B - D)/2))
     guidance = {"outer-land": 0, "inner-land": 1, "ball": -1}[c.guidance]
     ip[IP_GUIDANCE] = guidance
     if guidance >= 0:
-        p[P_LAND_R] = ro if guidance == 0 else ri
+        p[P_LAND_R] = hot.land_radius
         p[P_LAND_L] = min(length, 0.5 * (b.width - D))
-        p[P_LAND_C] = c.guide_clearance(b)
+        p[P_LAND_C] = hot.land_clearance
     if lub.vogel is not None:
         from .lubricant import vogel_viscosity
         p[P_ETA] = vogel_viscosity(T, *lub.vogel)
