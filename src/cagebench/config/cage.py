@@ -36,14 +36,6 @@ class Cage:
         """R_p = (D + pocket clearance)/2, since the clearance is diametral."""
         return 0.5 * (ball_diameter + self.pocket_clearance)
 
-    def guide_clearance(self, bearing: Bearing) -> float | None:
-        """Radial gap to the guiding land (None for ball guidance)."""
-        if self.guidance == "outer-land":
-            return 0.5 * (bearing.outer_land_diameter - self.outer_diameter)
-        if self.guidance == "inner-land":
-            return 0.5 * (self.bore - bearing.inner_land_diameter)
-        return None
-
 
 def parse_cage(s: Section, bearing: Bearing) -> Cage:
     D = bearing.ball_diameter

@@ -178,6 +178,13 @@ def static_carry_check(case):
                               f"loads the bearing can carry statically ({e})") from None
 
 
+def static_parameters(model: Model):
+    """(p, ip) copies for a static evaluation: traction, cage and contact damping off."""
+    p, ip = model.p.copy(), model.ip.copy()
+    ip[IP_TRACTION], ip[IP_CAGE_ON], p[P_RACE_DAMP] = -1, 0, 0.0
+    return p, ip
+
+
 def refine_static(model: Model, y0, w_c, tol=1e-7):
     """Static equilibrium of the dynamic model itself, from the quasi-static guess y0.
 
@@ -188,8 +195,7 @@ def refine_static(model: Model, y0, w_c, tol=1e-7):
     """
     from scipy.optimize import root
 
-    p, ip = model.p.copy(), model.ip.copy()
-    ip[IP_TRACTION], ip[IP_CAGE_ON], p[P_RACE_DAMP] = -1, 0, 0.0
+    p, ip = static_parameters(model)
     nb = model.n_balls * model.n_rows
     dy = np.zeros_like(y0)
     diag = np.zeros(diag_size(model.n_balls, model.n_rows))
@@ -299,8 +305,7 @@ def held_axial_reaction(model: Model, y) -> float:
     in `refine_static`), less the external load and the ring's weight."""
     from .rhs import DG_FEXT
 
-    p, ip = model.p.copy(), model.ip.copy()
-    ip[IP_TRACTION], ip[IP_CAGE_ON], p[P_RACE_DAMP] = -1, 0, 0.0
+    p, ip = static_parameters(model)
     ip[IP_RING_FREE] = 0b11111
     dy, diag = np.zeros_like(y), np.zeros(diag_size(model.n_balls, model.n_rows))
     rhs(0.0, y, dy, p, ip, model.tab, model.rows, diag)
