@@ -9,14 +9,22 @@ mode, stress shapes, rotating-frame modal matrices; written to flexbody.h5.
 
 Schema and modelling choices: docs/flexbody.md.
 """
-from .body import REGION_NAMES, FlexBody
-from .interface import DIRECTIONS, direction_index, pocket_loads
-from .io import read_flexbody, write_flexbody, write_modes_vtu
-from .model import FullModel, InertiaReliefSolver, assemble_full_model
-from .pipeline import build_flexbody, static_case
-from .reduction import reduce
-from .temperature import flexbody_at_temperature
+import importlib
 
-__all__ = ["FlexBody", "REGION_NAMES", "DIRECTIONS", "direction_index", "pocket_loads",
-           "read_flexbody", "write_flexbody", "write_modes_vtu", "FullModel", "InertiaReliefSolver",
-           "assemble_full_model", "build_flexbody", "static_case", "reduce", "flexbody_at_temperature"]
+# public name -> submodule; imported on first use, so that `cagebench.flexbody.cli` (and the
+# CLI start-up with it) does not pull in scikit-fem and the FE stack
+_EXPORTS = {
+    "FlexBody": "body", "REGION_NAMES": "body",
+    "DIRECTIONS": "interface", "direction_index": "interface", "pocket_loads": "interface",
+    "read_flexbody": "io", "write_flexbody": "io", "write_modes_vtu": "io",
+    "FullModel": "model", "InertiaReliefSolver": "model", "assemble_full_model": "model",
+    "build_flexbody": "pipeline", "static_case": "pipeline",
+    "reduce": "reduction", "flexbody_at_temperature": "temperature",
+}
+__all__ = list(_EXPORTS)
+
+
+def __getattr__(name):
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
