@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed
 CASE   ?= geometry/6208-crown-improved.toml
 DEMO   := results/demo
 
-.PHONY: install demo test bench mesh-study clean-results
+.PHONY: install demo test bench mesh-study ccx-crosscheck clean-results
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -33,6 +33,10 @@ bench: $(STAMP)
 
 mesh-study: $(STAMP)
 	$(BIN)/python benchmarks/mesh_study.py
+
+# independent-solver check against CalculiX (needs ccx: apt-get install calculix-ccx)
+ccx-crosscheck: $(STAMP)
+	$(BIN)/python benchmarks/ccx_crosscheck.py --production
 
 clean-results:
 	rm -rf results/demo

@@ -82,7 +82,7 @@ def main(argv=None):
         out["factor_peak_mib"] = _peak_mib() - base
         B = np.random.default_rng(0).standard_normal((K.shape[0], args.rhs))
         t = clock()
-        body.static(B)
+        body.solve(B)
         out[f"static_{args.rhs}rhs_s"] = clock() - t
         t = clock()
         freqs, Phi = body.modes(args.modes)

@@ -183,15 +183,18 @@ def _timoshenko_ring(n, E, nu, rho, R, d):
     return f(K_out, [rho * A, rho * I, rho * J]), f(K_in, [rho * A, rho * A, rho * I])
 
 
-def test_nafems_free_thin_ring():
-    """NAFEMS FV free thin ring (R 1 m, d 0.1 m, 200 GPa, 0.3, 8000 kg/m³), 3-D solid.
+def test_nafems_free_thin_ring(ccx_reference):
+    """NAFEMS free thin ring (R15 test 6: R 1 m, d 0.1 m, 200 GPa, 0.3, 8000 kg/m³), 3-D solid.
 
-    Requirement in the brief: within 1 % of NAFEMS 52.29 … 288.3 Hz. Those targets are
+    Requirement in the issue: within 1 % of NAFEMS 52.29 … 288.3 Hz. Those targets are
     beam-model values (they lie even above the thin-ring formulas); a 3-D solid includes
-    shear and rotary inertia and converges 1.4–2.5 % below them (so does Altair
-    SimSolid's solid model, verification VM09, 51.48 / 53.15 / 146.7 / 149.5 / 280.7 Hz). We
-    assert 1 % against the Timoshenko curved-beam ring (shear + rotary inertia), and
-    bracket the NAFEMS / thin-ring values: below them, and within 3 %.
+    shear and rotary inertia and converges 1.4–2.5 % below them. Two independent 3-D
+    solvers agree: CalculiX C3D10 on this very mesh (tests/reference/ccx_crosscheck.json,
+    51.539 / 53.222 / 146.94 / 149.70 / 281.13 / 284.78 Hz) and Altair SimSolid
+    (verification VM09, 51.48 / 53.15 / 146.7 / 149.5 / 280.7 Hz). We assert: CalculiX
+    to solver round-off (mesh-converged tolerance if gmsh built another mesh), 1 %
+    against the Timoshenko curved-beam ring (shear + rotary inertia), and the NAFEMS /
+    thin-ring values bracketed: below them, and within 3 %.
     """
     fm = samples.torus(1.0, 0.1, 0.035)
     b = assembly.elastic_basis(fm)
@@ -202,6 +205,9 @@ def test_nafems_free_thin_ring():
     assert np.all(freqs[:6] < 1e-3 * freqs[6])
     pairs = freqs[6:18].reshape(6, 2)
     np.testing.assert_allclose(pairs[:, 0], pairs[:, 1], rtol=2e-3)     # degenerate pairs
+    ccx, same_mesh = ccx_reference("ring", b.mesh)
+    np.testing.assert_allclose(freqs[6:18], ccx["ccx_frequencies_hz"],
+                               rtol=1e-4 if same_mesh else 1e-3)   # measured 1.2e-5
     f = pairs.mean(axis=1)
     timo = np.ravel([_timoshenko_ring(n, 200e9, 0.3, 8000.0, 1.0, 0.1) for n in (2, 3, 4)])
     np.testing.assert_allclose(f, timo, rtol=0.01)

@@ -21,7 +21,8 @@ from cagebench.fe.mesh_io import read_gmsh
 from cagebench.fe.stress import nodal_stress
 from cagebench.flexbody import samples
 from cagebench.flexbody.interface import DIRECTIONS, direction_index, fit_sphere, pocket_loads
-from cagebench.flexbody.model import InertiaReliefSolver, assemble_full_model
+from cagebench.fe.solvers import FreeBody
+from cagebench.flexbody.model import assemble_full_model
 from cagebench.flexbody.reduction import flexible_modes_arpack, reduce
 from cagebench.flexbody.static import compare, parse_pocket_load, patch_loads
 
@@ -58,7 +59,7 @@ def test_inertia_relief_bar_matches_dalembert():
                if np.allclose(basis.mesh.p[0, basis.mesh.facets[:, f]], L))
     F = 1000.0
     f = assembly.surface_load(femesh, basis, end, traction=(F / a**2, 0, 0))
-    solver = InertiaReliefSolver(K, M, assembly.rigid_body_modes(basis))
+    solver = FreeBody(K, M, assembly.rigid_body_modes(basis))
     u = solver.solve(f)
     assert np.allclose(K @ u, solver.relieve(f), atol=1e-9 * np.abs(f).max())
     assert abs(solver.Rm.T @ (M @ u)).max() < 1e-12

@@ -1,10 +1,13 @@
 """The reduced body of the real 6208 improved crown cage (coarse mesh), its files, CLI and renders.
 
-Outside references: the full FE model's inertia-relieved static solution (an
-independent solve of the full system, not the reduced one) for the centrifugal load at
-the seed's cage speed (CASES.md A1: 11 108 r/min at 26 000 r/min inner) and for a ball
-load on one pocket in each of the six directions; seed 002's lowest flexible mode
-(745 Hz, Adams/ANSYS) as a plausibility band only.
+Outside references: CalculiX (an independent FE solver, C3D10 on this very mesh,
+tests/reference/ccx_crosscheck.json from benchmarks/ccx_crosscheck.py) for the full
+model's free–free frequencies and its static response; the full FE model's
+inertia-relieved static solution (an independent solve of the full system, not the
+reduced one) for the centrifugal load at the seed's cage speed (CASES.md A1:
+11 108 r/min at 26 000 r/min inner) and for a ball load on one pocket in each of the
+six directions; seed 002's lowest flexible mode (745 Hz, Adams/ANSYS) as a
+plausibility band only.
 """
 from __future__ import annotations
 
@@ -51,6 +54,29 @@ def test_cage_modes_plausible(cage):
     info = json.loads((cage[1] / "mesh.json").read_text())             # mesher: CAD volume × ρ
     assert body.mass * 1e3 == pytest.approx(info["mass_g"], rel=0.01)
     assert set(np.unique(body.surface_regions)) == {1, 2, 3, 4, 5}
+
+
+def test_full_model_matches_calculix(cage, ccx_reference):
+    """Frequencies, peak von Mises and pocket displacement of the full model against
+    CalculiX on the same mesh: to solver round-off for the linear solution (measured
+    frequencies 6e-6, pocket displacements 3e-7), to the stress-recovery difference for
+    the peak nodal stress (ccx extrapolates from its integration points, we evaluate the
+    element gradients at the nodes; measured 0.1-1.2 %)."""
+    _, _, model, body = cage
+    ref, same_mesh = ccx_reference("cage_test_mesh", model.basis.mesh)
+    assert (model.E, model.nu, model.rho) == (ref["E_pa"], ref["nu"], ref["rho"])
+    np.testing.assert_allclose(body.normal_mode_frequencies_hz[:10], ref["ccx_frequencies_hz"],
+                               rtol=1e-4 if same_mesh else 0.01)
+    cases = {"centrifugal": (11108 * RPM, None),
+             "pocket1_+radial": (0.0, patch_loads(11, [(1, 4, 50.0)])),
+             "pocket1_+circumferential": (0.0, patch_loads(11, [(1, 0, 50.0)]))}
+    for name, (omega, loads) in cases.items():
+        c, r = compare(model, body, omega=omega, loads=loads), ref[name]
+        k = 0 if loads is None else int(np.argmax(loads.ravel()))
+        assert c["full_von_mises_max_mpa"] == pytest.approx(r["ccx_von_mises_max_mpa"],
+                                                            rel=0.02 if same_mesh else 0.05)
+        assert np.ravel(c["full_pocket_displacement_um"])[k] == pytest.approx(
+            r["ccx_pocket_displacement_um"], rel=1e-4 if same_mesh else 0.03)
 
 
 def test_centrifugal_reduced_matches_full(cage):

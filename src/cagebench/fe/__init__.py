@@ -4,7 +4,8 @@ from .assembly import (body_load, centrifugal_load, elastic_basis, lame_paramete
                        rigid_body_modes, scalar_mass, stiffness, surface_load, volume)
 from .mesh_io import FEMesh, from_gmsh_model, jacobian_range, read_gmsh
 from .solvers import (FreeBody, count_rigid_modes, default_shift, determinate_supports,
-                      factorize, free_modes, inertia_relief_solve, pardiso_available)
+                      factorize, free_modes, inertia_relief_solve, m_orthonormal,
+                      pardiso_available)
 from .stress import (equivalent_strain, gradient_operators, nodal_stress,
                      strain_from_stress, stress_recovery_operator, von_mises)
 
@@ -13,7 +14,7 @@ __all__ = [
     "elastic_basis", "stiffness", "mass", "scalar_mass", "volume", "lame_parameters",
     "centrifugal_load", "body_load", "surface_load", "rigid_body_modes",
     "FreeBody", "factorize", "free_modes", "default_shift", "count_rigid_modes",
-    "determinate_supports", "inertia_relief_solve", "pardiso_available",
+    "determinate_supports", "m_orthonormal", "inertia_relief_solve", "pardiso_available",
     "nodal_stress", "stress_recovery_operator", "gradient_operators",
     "von_mises", "equivalent_strain", "strain_from_stress",
 ]

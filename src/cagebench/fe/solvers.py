@@ -199,7 +199,7 @@ def free_modes(K, M, n_modes: int = 32, sigma: float | None = None, rigid_basis=
     σ < 0 (``default_shift``) with one factorisation of K − σM (or the caller's
     ``factorization`` of exactly K − σM, which is then not freed).
     ``method="relief"``: the flexible modes of :class:`FreeBody` (one factorisation
-    of K on a determinate support, no shift) with the 6 rigid modes prepended
+    of K held on a determinate support, no shift) with the 6 rigid modes prepended
     (frequency 0, n_rigid = 6; needs ``rigid_basis``).
     ``method="eigsh"`` (default): ARPACK, k and sigma explicit, OPinv from the
     factorisation, ncv = k + max(12, k/3) (fewest solves, ~2 per mode), ``tol`` 1e-8;
@@ -223,11 +223,8 @@ def free_modes(K, M, n_modes: int = 32, sigma: float | None = None, rigid_basis=
             raise ConfigError("rigid_basis", None, "the rigid-body modes (method relief)")
         with FreeBody(K, M, rigid_basis, backend=backend) as body:
             f_flex, Phi_flex = body.modes(n_modes - 6, tol=tol or 1e-8)
-            R = body.R
-            L = np.linalg.cholesky(body.G_rigid)              # M-orthonormal rigid modes
-            Phi_r = np.linalg.solve(L, R.T).T
         freqs = np.concatenate([np.zeros(6), f_flex])
-        return freqs, np.hstack([Phi_r, Phi_flex]), 6
+        return freqs, np.hstack([body.Rm, Phi_flex]), 6
     K, M = sp.csr_matrix(K), sp.csr_matrix(M)
     if sigma is None:
         sigma = default_shift(K, M)
@@ -334,61 +331,82 @@ def count_rigid_modes(freqs, Phi, M, rigid_basis=None, rigid_tol: float = 1e-3) 
     return n_rigid
 
 
+def m_orthonormal(V, M) -> np.ndarray:
+    """Columns of V made M-orthonormal (Löwdin: V (VᵀMV)^(-1/2))."""
+    G = V.T @ (M @ V)
+    s, U = np.linalg.eigh(0.5 * (G + G.T))
+    return V @ (U / np.sqrt(s)) @ U.T
+
+
 def determinate_supports(rigid_modes) -> np.ndarray:
-    """Six DOFs whose fixing removes the rigid-body motion without restraining a
-    self-equilibrated load (pivoted QR on the rigid modes: a well-conditioned
-    3-2-1 support)."""
+    """Six DOFs S whose fixing removes the rigid-body motion without restraining a
+    self-equilibrated load: the 6 × 6 block R[S] well conditioned (QR with column
+    pivoting on Rᵀ, a 3-2-1 support)."""
     import scipy.linalg as sl
 
     R = np.asarray(rigid_modes)
     _, _, piv = sl.qr(R.T, mode="economic", pivoting=True)
-    return np.sort(piv[: R.shape[1]])
+    S = np.sort(piv[: R.shape[1]])
+    if np.linalg.cond(R[S]) > 1e8:
+        raise RuntimeError("inertia relief: no 6 DOFs fix the rigid modes (is R rigid?)")
+    return S
 
 
 class FreeBody:
     """A free elastic body with one factorisation for all its static and modal solves.
 
-    K is factored once on a statically determinate support (``determinate_supports``).
-    ``static(f)`` is the inertia-relief response (K u = f − M R a, Rᵀ M u = 0) of a
-    load or a block of loads; ``modes(n)`` the n lowest flexible free–free modes,
-    from ARPACK on the relieved flexibility G M (self-adjoint in the M inner product,
-    eigenvalues 1/ω², the rigid modes in its null space), with G from the same
-    factorisation. Use as a context manager or call ``free()``.
+    Inertia relief (PHYSICS §6.2): a load f on a free body is balanced by its rigid-body
+    acceleration; with Φ_r the M-orthonormal rigid modes
+
+        P = I − M Φ_r Φ_rᵀ,   K u = P f,   Φ_rᵀ M u = 0.
+
+    K is singular. The 6 DOFs S of ``determinate_supports`` are held by a diagonal
+    penalty α (K + α Σ e_s e_sᵀ is SPD, factored once): P f is self-equilibrated, so it
+    causes no reaction on S (R[S]ᵀ r_S = 0 ⇒ r_S = 0) and the held solution solves
+    K u = P f exactly for any α; the rigid part is then projected out with
+    Pᵀ = I − Φ_r Φ_rᵀ M (MSC Nastran's PARAM,INREL; Géradin & Rixen, free structures).
+    ``solve(f)`` takes a load or a block of loads; ``modes(n)`` gives the n lowest
+    flexible modes, from ARPACK on the relieved flexibility Pᵀ K⁺ P M (self-adjoint in
+    the M inner product, eigenvalues 1/ω², the rigid modes in its null space). Use as a
+    context manager or call ``free()``.
     """
 
     def __init__(self, K, M, rigid_modes, backend: str = "auto"):
         self.K, self.M = sp.csr_matrix(K), sp.csr_matrix(M)
         self.R = np.asarray(rigid_modes, dtype=float)
-        self.MR = self.M @ self.R
-        self.G_rigid = self.R.T @ self.MR
-        self.fixed = determinate_supports(self.R)
-        self.free_dofs = np.setdiff1d(np.arange(self.K.shape[0]), self.fixed)
-        Kf = self.K[self.free_dofs][:, self.free_dofs]
-        self._fac = factorize(Kf, backend=backend, symmetric=True, positive_definite=True)
+        self.Rm = m_orthonormal(self.R, self.M)
+        self.fixed = determinate_supports(self.Rm)
+        hold = np.zeros(self.K.shape[0])
+        hold[self.fixed] = float(np.median(self.K.diagonal()))
+        self._fac = factorize(self.K + sp.diags(hold), backend=backend, symmetric=True,
+                              positive_definite=True)
+        self.n_solves = 0
 
     def relieve(self, f):
-        """(f − M R a, a): the load balanced by the rigid-body acceleration a."""
-        F = np.asarray(f, dtype=float)
-        a = np.linalg.solve(self.G_rigid, self.R.T @ F)
-        return F - self.MR @ a, a
+        """P f = f − M Φ_r (Φ_rᵀ f): the self-equilibrated part of the load."""
+        return f - self.M @ (self.Rm @ (self.Rm.T @ f))
 
-    def _flexibility(self, f_relieved):
-        u = np.zeros_like(f_relieved)
-        u[self.free_dofs] = self._fac.solve(f_relieved[self.free_dofs])
-        return u - self.R @ np.linalg.solve(self.G_rigid, self.MR.T @ u)
+    def project(self, u):
+        """Pᵀ u = u − Φ_r (Φ_rᵀ M u): the rigid-body part removed (M-orthogonal to Φ_r)."""
+        return u - self.Rm @ (self.Rm.T @ (self.M @ u))
 
-    def static(self, f):
-        """Inertia-relief displacement(s), M-orthogonal to the rigid modes."""
-        return self._flexibility(self.relieve(f)[0])
+    def rigid_acceleration(self, f) -> np.ndarray:
+        """a = (RᵀMR)⁻¹ Rᵀ f: the rigid-body acceleration of f in the coordinates of R."""
+        return np.linalg.solve(self.R.T @ (self.M @ self.R), self.R.T @ f)
+
+    def solve(self, f) -> np.ndarray:
+        """Inertia-relief displacement(s) of load(s) f (n_dof,) or (n_dof, k)."""
+        f = np.asarray(f, dtype=float)
+        self.n_solves += 1 if f.ndim == 1 else f.shape[1]
+        return self.project(self._fac.solve(self.relieve(f)))
 
     def modes(self, n_flexible: int, tol: float = 1e-8):
         """(freqs_hz, Phi) of the n lowest flexible modes, M-normalised, ascending."""
         n = self.K.shape[0]
-        op = spla.LinearOperator((n, n), dtype=float,
-                                 matvec=lambda x: self._flexibility(self.relieve(x)[0]))
+        op = spla.LinearOperator((n, n), dtype=float, matvec=self.solve)
         ncv = min(n - 7, n_flexible + max(12, n_flexible // 3))
         rng = np.random.default_rng(7)
-        v0 = self.static(self.M @ rng.standard_normal(n))       # start in the flexible space
+        v0 = self.solve(self.M @ rng.standard_normal(n))        # start in the flexible space
         lam, Phi = spla.eigsh(self.K, k=n_flexible, M=self.M, sigma=0.0, which="LM",
                               OPinv=op, ncv=ncv, tol=tol, v0=v0)
         Phi = Phi / np.sqrt(np.einsum("ik,ik->k", Phi, self.M @ Phi))
@@ -410,10 +428,8 @@ def inertia_relief_solve(K, M, f, rigid_modes, backend: str = "auto"):
     """Static response of a free body: u with K u = f − M R a, Rᵀ M u = 0.
 
     The load is made self-equilibrated by the rigid-body acceleration a
-    (inertia relief, a = (RᵀMR)⁻¹ Rᵀ f), then solved on a statically determinate
-    support (reactions vanish) and M-orthogonalised to the rigid modes (one-shot
-    :class:`FreeBody`). Returns (u, a); f may be a block (n_dof, k).
+    (inertia relief, a = (RᵀMR)⁻¹ Rᵀ f) and solved as in :class:`FreeBody` (one-shot).
+    Returns (u, a); f may be a block (n_dof, k).
     """
     with FreeBody(K, M, rigid_modes, backend=backend) as body:
-        f_relieved, a = body.relieve(f)
-        return body._flexibility(f_relieved), a
+        return body.solve(f), body.rigid_acceleration(f)

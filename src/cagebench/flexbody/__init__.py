@@ -17,7 +17,7 @@ _EXPORTS = {
     "FlexBody": "body", "REGION_NAMES": "body",
     "DIRECTIONS": "interface", "direction_index": "interface", "pocket_loads": "interface",
     "read_flexbody": "io", "write_flexbody": "io", "write_modes_vtu": "io",
-    "FullModel": "model", "InertiaReliefSolver": "model", "assemble_full_model": "model",
+    "FullModel": "model", "assemble_full_model": "model",
     "build_flexbody": "pipeline", "static_case": "pipeline",
     "reduce": "reduction", "flexbody_at_temperature": "temperature",
 }

@@ -1,16 +1,5 @@
-"""The full FE model of the free cage and its inertia-relieved static solver.
-
-A free body under a load f that is not in equilibrium accelerates as a rigid body;
-inertia relief (PHYSICS §6.2) removes that part of the load and of the response:
-
-    P = I − M Φ_r Φ_rᵀ   (Φ_r M-orthonormal rigid modes),   K x = P f,   Φ_rᵀ M x = 0.
-
-K is singular; we hold 6 DOFs S chosen so that the 6×6 block Φ_r[S] is well
-conditioned (pivoted QR). A self-equilibrated load then produces no reaction on S
-(Φ_r[S]ᵀ r_S = 0 ⇒ r_S = 0), so the supported solution solves K x = P f exactly;
-the rigid part is then projected out with Pᵀ = I − Φ_r Φ_rᵀ M (e.g. MSC Nastran
-"inertia relief", PARAM,INREL; Géradin & Rixen, Mechanical Vibrations, §free structures).
-"""
+"""The full FE model of the free cage: K, M, loads, pocket interfaces, and its
+inertia-relieved static solver (:class:`cagebench.fe.solvers.FreeBody`, PHYSICS §6.2)."""
 from __future__ import annotations
 
 import hashlib
@@ -18,64 +7,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import scipy.linalg as sla
 import scipy.sparse as sp
 
 from cagebench.fe import assembly
-from cagebench.fe.solvers import factorize
-
-
-def m_orthonormal(V, M) -> np.ndarray:
-    """Columns of V made M-orthonormal (Löwdin: V (VᵀMV)^(-1/2))."""
-    G = V.T @ (M @ V)
-    s, U = np.linalg.eigh(0.5 * (G + G.T))
-    return V @ (U / np.sqrt(s)) @ U.T
-
-
-def constraint_dofs(R, n_candidates: int = 2000) -> np.ndarray:
-    """6 DOFs S with a well-conditioned rigid block R[S] (QR with column pivoting)."""
-    n_nodes = R.shape[0] // 3
-    nodes = np.unique(np.linspace(0, n_nodes - 1, min(n_candidates, n_nodes)).astype(int))
-    cand = (3 * nodes[:, None] + np.arange(3)).ravel()
-    _, _, piv = sla.qr(R[cand].T, pivoting=True, mode="economic")
-    S = np.sort(cand[piv[:6]])
-    if np.linalg.cond(R[S]) > 1e8:
-        raise RuntimeError("inertia relief: could not find 6 DOFs that fix the rigid modes")
-    return S
-
-
-class InertiaReliefSolver:
-    """x = solve(f): the inertia-relieved static response of the free body (see module doc).
-
-    The 6 DOFs S are held by a diagonal penalty α (K + α Σ e_s e_sᵀ is SPD); since the
-    relieved load causes no reaction on S, x_S = 0 and the solution is exact for any α.
-    """
-
-    def __init__(self, K, M, R, backend: str = "auto"):
-        self.M = M
-        self.Rm = m_orthonormal(R, M)
-        self.S = constraint_dofs(self.Rm)
-        pin = np.zeros(K.shape[0])
-        pin[self.S] = float(np.median(K.diagonal()))
-        self.fac = factorize(K + sp.diags(pin), backend=backend, symmetric=True,
-                             positive_definite=True)
-        self.n_solves = 0
-
-    def relieve(self, f):
-        """P f = f − M Φ_r (Φ_rᵀ f): the self-equilibrated part of the load."""
-        return f - self.M @ (self.Rm @ (self.Rm.T @ f))
-
-    def project(self, x):
-        """Pᵀ x = x − Φ_r (Φ_rᵀ M x): remove the rigid-body part (M-orthogonal to Φ_r)."""
-        return x - self.Rm @ (self.Rm.T @ (self.M @ x))
-
-    def solve(self, f) -> np.ndarray:
-        f = np.asarray(f, dtype=float)
-        self.n_solves += 1 if f.ndim == 1 else f.shape[1]
-        return self.project(self.fac.solve(self.relieve(f)))
-
-    def free_memory(self):
-        self.fac.free()
+from cagebench.fe.solvers import FreeBody
 
 
 def mesh_hash(path) -> str:
@@ -110,21 +45,21 @@ class FullModel:
     interfaces: dict                  # pocket_interfaces(...)
     surface: np.ndarray               # surface node indices
     mesh_hash: str = ""
-    _solver: InertiaReliefSolver | None = field(default=None, repr=False)
+    _solver: FreeBody | None = field(default=None, repr=False)
 
     @property
     def n_dof(self) -> int:
         return self.K.shape[0]
 
     @property
-    def solver(self) -> InertiaReliefSolver:
+    def solver(self) -> FreeBody:
         if self._solver is None:
-            self._solver = InertiaReliefSolver(self.K, self.M, self.rigid)
+            self._solver = FreeBody(self.K, self.M, self.rigid)
         return self._solver
 
     def free_memory(self):
         if self._solver is not None:
-            self._solver.free_memory()
+            self._solver.free()
             self._solver = None
 
 
