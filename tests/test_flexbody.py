@@ -292,6 +292,28 @@ def test_retained_system_spin_softening_lowers_in_plane_frequency(ring):
     np.testing.assert_allclose(w, [root - g * Omega, root + g * Omega], rtol=1e-4)   # pair not exactly degenerate
 
 
+def test_spin_softened_centrifugal_expansion_of_thin_ring(ring):
+    """Ring spinning at Ω, quasi-static in its rotating frame, no stress stiffening: the
+    hoop equation ρA Ω² (R + u) = EA u / R² gives u = Ω²R/(ω_b² − Ω²), ω_b² = E/(ρR²)
+    (the ring's breathing frequency): without spin softening u₀ = ρΩ²R³/E, with it the
+    expansion grows by 1/(1 − Ω²/ω_b²)."""
+    model, body = ring
+    R = 0.05
+    wb2 = STEEL["E"] / (STEEL["rho"] * R**2)
+    Omega = np.sqrt(0.2 * wb2)
+
+    def radial_strain(spin_softening):
+        q = body.static_coordinates(omega=Omega, spin_softening=spin_softening)
+        x = body.nodes[body.surface_nodes]
+        u = body.displacement(q)[body.surface_nodes]
+        r2 = x[:, 1] ** 2 + x[:, 2] ** 2
+        return np.mean((u[:, 1] * x[:, 1] + u[:, 2] * x[:, 2]) / r2)      # u_r / r
+
+    e0, e1 = radial_strain(False), radial_strain(True)
+    assert e0 == pytest.approx(STEEL["rho"] * Omega**2 * R**2 / STEEL["E"], rel=3e-3)   # 2.7e-4
+    assert e1 / e0 == pytest.approx(1 / (1 - 0.2), rel=2e-3)                            # 4e-4
+
+
 def test_von_mises_envelope_in_blocks_equals_direct(pocketed):
     _, _, body = pocketed
     rng = np.random.default_rng(3)
