@@ -48,7 +48,7 @@ def main(argv=None):
     ap.add_argument("--backend", default="pardiso", choices=["pardiso", "pardiso-indef", "superlu"])
     ap.add_argument("--modes", type=int, default=32)
     ap.add_argument("--rhs", type=int, default=70)
-    ap.add_argument("--method", default="block", choices=["block", "eigsh", "relief", "none"])
+    ap.add_argument("--method", default="eigsh", choices=["eigsh", "relief", "none"])
     args = ap.parse_args(argv)
     out = {"size_mm": args.size, "backend": args.backend}
     clock = time.perf_counter

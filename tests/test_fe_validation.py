@@ -220,9 +220,9 @@ def test_nafems_free_thin_ring(ccx_reference):
 
 
 def test_free_modes_backends_agree():
-    """PARDISO and SuperLU shift-invert, ARPACK, block Krylov and the inertia-relief
-    flexibility (no shift) give the same spectrum (independent factorisations,
-    operators and eigensolvers)."""
+    """PARDISO and SuperLU shift-invert ARPACK and ARPACK on the inertia-relief
+    flexibility (no shift) give the same spectrum (independent factorisations and
+    operators)."""
     if not solvers.pardiso_available():
         pytest.skip("pypardiso not available")
     fm = samples.annulus(0.02, 0.03, 0.006, 0.006)
@@ -231,16 +231,14 @@ def test_free_modes_backends_agree():
     R = assembly.rigid_body_modes(b)
     fa, _, na = solvers.free_modes(K, M, 12, rigid_basis=R, backend="pardiso")
     fb, _, nb = solvers.free_modes(K, M, 12, rigid_basis=R, backend="superlu")
-    fc, Phi, nc = solvers.free_modes(K, M, 12, rigid_basis=R, method="block")
     fd, Phi_d, nd = solvers.free_modes(K, M, 12, rigid_basis=R, method="relief")
-    assert na == nb == nc == nd == 6
+    assert na == nb == nd == 6
     np.testing.assert_allclose(fa[6:], fb[6:], rtol=1e-8)
-    np.testing.assert_allclose(fc[6:], fa[6:], rtol=1e-8)
     np.testing.assert_allclose(fd[6:], fa[6:], rtol=1e-8)
     np.testing.assert_allclose(Phi_d.T @ M @ Phi_d, np.eye(12), atol=1e-8)
-    # K-orthogonality of the M-normalised block modes: Φᵀ K Φ = diag(ω²)
-    np.testing.assert_allclose(Phi.T @ K @ Phi, np.diag((2 * np.pi * fc) ** 2),
-                               atol=1e-8 * (2 * np.pi * fc[-1]) ** 2)
+    # K-orthogonality of the M-normalised relief modes: Φᵀ K Φ = diag(ω²)
+    np.testing.assert_allclose(Phi_d.T @ K @ Phi_d, np.diag((2 * np.pi * fd) ** 2),
+                               atol=1e-8 * (2 * np.pi * fd[-1]) ** 2)
 
 
 # ---------------------------------------------------------------- statics

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy import integrate
 
-from cagebench.dynamics.traction import (COULOMB, FOUR_POINT, GUPTA, SOLID,
+from cagebench.dynamics.traction import (COULOMB, FOUR_POINT,
                                          deformed_surface_radius, rolling_frame,
                                          strip_traction, strip_traction_full,
                                          traction_coefficient, traction_params)

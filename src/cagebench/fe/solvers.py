@@ -191,8 +191,7 @@ def default_shift(K, M) -> float:
 
 def free_modes(K, M, n_modes: int = 32, sigma: float | None = None, rigid_basis=None,
                backend: str = "auto", method: str = "eigsh", tol: float | None = None,
-               rigid_tol: float = 1e-3, block_size: int | None = None,
-               factorization: Factorization | None = None):
+               rigid_tol: float = 1e-3, factorization: Factorization | None = None):
     """Lowest ``n_modes`` modes of K φ = ω² M φ (free–free: K singular).
 
     ``n_modes`` counts the rigid modes (ask 38 for 32 flexible ones). Shift-invert about
@@ -204,10 +203,8 @@ def free_modes(K, M, n_modes: int = 32, sigma: float | None = None, rigid_basis=
     ``method="eigsh"`` (default): ARPACK, k and sigma explicit, OPinv from the
     factorisation, ncv = k + max(12, k/3) (fewest solves, ~2 per mode), ``tol`` 1e-8;
     the returned eigenvalues are Rayleigh quotients of the vectors, accurate to ~1e-12.
-    ``method="block"`` (default tol 1e-8):
-    block Krylov subspace of (K − σM)⁻¹M, full M-orthogonalisation, Rayleigh–Ritz,
-    thick restarts until ‖Kφ − λMφ‖ ≤ tol·(max(λ, 0.1 λ_k) − σ)‖Mφ‖, rigid modes
-    (if given) seeding the subspace; its solves go in blocks. Returns (freqs_hz
+    (The flexbody build uses its own block Krylov iteration seeded with the static
+    modes, flexbody.reduction.block_krylov_modes.) Returns (freqs_hz
     ascending, Phi (n_dof, n_modes) M-normalised, n_rigid); a mode is rigid if
     f < rigid_tol·f_max AND it lies in the rigid subspace (M-projection ≥ 1 − 1e-6).
     """
@@ -216,8 +213,8 @@ def free_modes(K, M, n_modes: int = 32, sigma: float | None = None, rigid_basis=
     n = K.shape[0]
     if not 0 < n_modes < n - 1:
         raise ConfigError("n_modes", n_modes, f"1 .. {n - 2}")
-    if method not in ("block", "eigsh", "relief"):
-        raise ConfigError("fe.eigen_method", method, "eigsh, block or relief")
+    if method not in ("eigsh", "relief"):
+        raise ConfigError("fe.eigen_method", method, "eigsh or relief")
     if method == "relief":
         if rigid_basis is None:
             raise ConfigError("rigid_basis", None, "the rigid-body modes (method relief)")
@@ -237,18 +234,12 @@ def free_modes(K, M, n_modes: int = 32, sigma: float | None = None, rigid_basis=
     fac = factorize(K - sigma * M, backend=backend, symmetric=True,
                     positive_definite=True) if own else factorization
     try:
-        if method == "block":
-            lam, Phi = _block_shift_invert(K, M, fac, n_modes, sigma, tol, rigid_basis,
-                                           block_size)
-        else:
-            try:
-                ncv = min(n - 1, n_modes + max(12, n_modes // 3))
-                lam, Phi = spla.eigsh(K, k=n_modes, M=M, sigma=sigma, which="LM", ncv=ncv,
-                                      OPinv=fac.as_linear_operator(), tol=tol)
-            except spla.ArpackError as err:
-                raise RuntimeError(f"free_modes: eigsh failed for k={n_modes}, sigma="
-                                   f"{sigma:.3e} after {time.perf_counter() - t0:.1f} s: "
-                                   f"{err}") from err
+        ncv = min(n - 1, n_modes + max(12, n_modes // 3))
+        lam, Phi = spla.eigsh(K, k=n_modes, M=M, sigma=sigma, which="LM", ncv=ncv,
+                              OPinv=fac.as_linear_operator(), tol=tol)
+    except spla.ArpackError as err:
+        raise RuntimeError(f"free_modes: eigsh failed for k={n_modes}, sigma={sigma:.3e} "
+                           f"after {time.perf_counter() - t0:.1f} s: {err}") from err
     finally:
         if own:
             fac.free()
@@ -261,58 +252,6 @@ def free_modes(K, M, n_modes: int = 32, sigma: float | None = None, rigid_basis=
     lam, Phi = lam[order], Phi[:, order]
     freqs = np.sqrt(np.clip(lam, 0.0, None)) / (2 * np.pi)
     return freqs, Phi, count_rigid_modes(freqs, Phi, M, rigid_basis, rigid_tol)
-
-
-def _m_orthonormalize(W, V, MV, M, drop=1e-10):
-    """W made M-orthogonal to V (CGS2) and M-orthonormal within itself; returns (W, MW)."""
-    for _ in range(2):
-        if V is not None:
-            W = W - V @ (MV.T @ W)
-    MW = M @ W
-    G = W.T @ MW
-    G = 0.5 * (G + G.T)
-    g, Q = np.linalg.eigh(G)
-    keep = g > drop * g.max()
-    T = Q[:, keep] / np.sqrt(g[keep])
-    return W @ T, MW @ T
-
-
-def _block_shift_invert(K, M, fac, k, sigma, tol, rigid_basis, block_size,
-                        max_restarts=20):
-    """Thick-restarted block Krylov–Rayleigh–Ritz for the k lowest pairs (see free_modes)."""
-    n = K.shape[0]
-    p = block_size or int(min(max(8, k // 2 + 2), 32))
-    steps = max(3, int(np.ceil(max(2 * k, k + 3 * p) / p)))     # basis ~ 2k..3k vectors
-    rng = np.random.default_rng(12345)
-    start = rng.standard_normal((n, p))
-    if rigid_basis is not None:
-        start = np.hstack([np.asarray(rigid_basis, dtype=float), start])
-    V, MV = _m_orthonormalize(start, None, None, M)
-    W, MW = V, MV
-    for restart in range(max_restarts):
-        for _ in range(steps):
-            W, MW = _m_orthonormalize(fac.solve(MW), V, MV, M)
-            if W.shape[1] == 0:
-                break
-            V, MV = np.hstack([V, W]), np.hstack([MV, MW])
-        KV = K @ V
-        H = V.T @ KV
-        theta, Q = np.linalg.eigh(0.5 * (H + H.T))
-        Y, MY, KY = V @ Q[:, :k], MV @ Q[:, :k], KV @ Q[:, :k]
-        res = np.linalg.norm(KY - MY * theta[:k], axis=0)
-        # relative residual; near-zero (rigid) pairs measured against 0.1 λ_k
-        scale = (np.maximum(theta[:k], 0.1 * theta[k - 1]) - sigma) * np.linalg.norm(MY, axis=0)
-        bad = np.nonzero(res > tol * scale)[0]
-        if len(bad) == 0:
-            return theta[:k], Y
-        # thick restart: keep the k wanted Ritz vectors (plus a few), extend from the
-        # unconverged ones
-        keep = min(V.shape[1], k + p // 2)
-        V, MV = V @ Q[:, :keep], MV @ Q[:, :keep]
-        W, MW = V[:, bad[:p]], MV[:, bad[:p]]
-    raise RuntimeError(f"free_modes: block shift-invert did not converge {len(bad)} of {k} "
-                       f"modes in {max_restarts} restarts (worst residual "
-                       f"{(res / scale).max():.2e}, tol {tol:.1e})")
 
 
 def count_rigid_modes(freqs, Phi, M, rigid_basis=None, rigid_tol: float = 1e-3) -> int:

@@ -81,7 +81,6 @@ def facet_quadrature(mesh, facets, intorder: int = 4):
     from skfem.refdom import RefTri
 
     v = mesh.facets[:, facets].T                                   # (n_f, 3) vertices
-    edge_of = {}
     e = mesh.f2e[:, facets].T                                      # (n_f, 3) edges
     ev = np.sort(mesh.edges[:, e.ravel()].T.reshape(-1, 3, 2), axis=2)
     pairs = [np.sort(v[:, [a, b]], axis=1) for a, b in ((0, 1), (1, 2), (2, 0))]
