@@ -3,6 +3,7 @@ import json
 import math
 
 import numpy as np
+from pathlib import Path
 import pytest
 from scipy.integrate import quad
 
@@ -43,7 +44,11 @@ def test_simulate_command_writes_the_documented_files(tmp_path, capsys):
 
 
 def test_simulate_command_refuses_bad_requests(tmp_path, capsys):
-    assert main(["simulate", PRESET, "--out", str(tmp_path)]) == 2            # no --rigid-cage
+    window = str(Path(PRESET).parent / "7014c-guidance.toml")
+    assert main(["simulate", window, "--out", str(tmp_path)]) == 2     # flexible needs a crown cage
+    assert "cage.type" in capsys.readouterr().err
+    assert main(["simulate", PRESET, "--out", str(tmp_path), "--flexbody", "nope.h5"]) == 2
+    assert "--flexbody" in capsys.readouterr().err
     assert main(["simulate", PRESET, "--rigid-cage", "--out", str(tmp_path), "--t-end", "-1"]) == 2
     assert main(["simulate", PRESET, "--rigid-cage", "--out", str(tmp_path),
                  "--set", "operating.radial_load_n=1e5"]) == 2

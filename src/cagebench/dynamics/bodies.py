@@ -67,6 +67,7 @@ P_ROW_SHIFT = 51     # axial shift of row r's inner groove centres on the shaft 
 P_TRACTION_OUTER = 53  # 6 traction parameters of the ball–outer race contacts
 P_LINEAR = 59        # start of an n x n matrix for the analytic test ODE (KIND_LINEAR)
 N_P = 59
+P_FLEX = N_P         # start of the flexible-cage block (flexcage.layout) when IP_FLEX
 
 # ---- integer parameters ip[...]
 IP_KIND = 0          # KIND_BEARING or KIND_LINEAR (integrator tests)
@@ -81,7 +82,8 @@ IP_RACE_DAMP_MODEL = 8
 IP_NLIN = 9          # size of the analytic test system
 IP_ROWS = 10         # rows on the shaft: 1, or 2 for a pair
 IP_TRACTION_OUTER = 11  # traction model id of the outer race contacts
-N_IP = 12
+IP_FLEX = 12         # 1: the cage is the reduced flexible body of p[P_FLEX:] (IP_NMODES retained)
+N_IP = 13
 
 KIND_BEARING = 0
 KIND_LINEAR = 1
@@ -191,8 +193,9 @@ def traction_vector(traction):
     return traction_params(traction.model, **traction.coefficients)
 
 
-def build_model(case, rigid_cage=True, gravity=None) -> Model:
-    """Model of `case` (a validated Case) with a rigid cage."""
+def build_model(case, rigid_cage=True, gravity=None, flexbody=None) -> Model:
+    """Model of `case` (a validated Case) with a rigid cage, or with the reduced flexible
+    cage ``flexbody`` (a FlexBody at the operating temperature, flexcage.py)."""
     from .pocket import ball_in_concave_sphere_Kn
     from .traction import deformed_surface_radius
 
@@ -281,7 +284,20 @@ def build_model(case, rigid_cage=True, gravity=None) -> Model:
                 land_clearance_m=p[P_LAND_C], viscosity_pa_s=p[P_ETA],
                 pocket_stiffness_n_m1p5=p[P_KN], pocket_wear_k=lub.pocket.specific_wear_rate,
                 land_wear_k=lub.land.specific_wear_rate, rows=n_rows, preload_shift_m=x_p)
-    return Model(p, ip, tab, rows, Z, 0, info, n_rows)
+    n_q = 0
+    if flexbody is not None:
+        from . import flexcage
+
+        if n_rows != 1:
+            from cagebench.config import ConfigError
+            raise ConfigError("bearing.arrangement", b.arrangement, "single (flexible cage)")
+        block, n_q = flexcage.pack(flexbody, Z, P_FLEX)
+        p = np.concatenate([p, block])
+        ip[IP_FLEX], ip[IP_NMODES] = 1, n_q
+        info.update(flexbody_mass_kg=flexbody.mass, n_retained=n_q,
+                    n_quasi_static=int(flexbody.n_coordinates - n_q),
+                    flexbody_temperature_c=flexbody.temperature_c)
+    return Model(p, ip, tab, rows, Z, n_q, info, n_rows)
 
 
 def linear_test_model(A: np.ndarray) -> Model:

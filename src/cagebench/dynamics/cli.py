@@ -1,4 +1,5 @@
-"""`cagebench simulate`: bearing dynamics with a rigid cage -> DIR/run.h5, DIR/summary.json."""
+"""`cagebench simulate`: bearing dynamics -> DIR/run.h5, DIR/summary.json; with the flexible
+cage (the default for crown cages) also the cage stress: stress.h5/json/vtu/png."""
 from __future__ import annotations
 
 import json
@@ -14,10 +15,16 @@ def add_commands(subparsers, common):
         description="Integrate the bearing dynamics of CONFIG from quasi-static equilibrium "
                     "(or rest) and write DIR/run.h5 (time histories) and DIR/summary.json "
                     "(cage speed and slip, whirl, pocket and land forces, friction torque, "
-                    "wear rates). Schema: docs/dynamics.md.")
+                    "wear rates). The cage is the reduced flexible body of the crown cage "
+                    "(built from the mesh, or --flexbody) unless --rigid-cage; then the run "
+                    "also writes the cage stress: stress.json (maximum von Mises stress, "
+                    "where and when, strain, claw deformation), stress.h5, "
+                    "stress_envelope.vtu, stress.png. Schema: docs/dynamics.md, docs/stress.md.")
     common(p)
     p.add_argument("--rigid-cage", action="store_true",
-                   help="treat the cage as a rigid body (required until the flexible cage exists)")
+                   help="treat the cage as a rigid body (no stress; any cage type)")
+    p.add_argument("--flexbody", metavar="H5", default=None,
+                   help="flexbody.h5 of `cagebench modes` (default: build it from the mesh)")
     p.add_argument("--out", metavar="DIR", required=True, help="output directory")
     p.add_argument("--t-end", metavar="S", type=number("--t-end", lo=0, hi=100, lo_open=True, unit="s"),
                    default=None,
@@ -31,15 +38,25 @@ def run_simulate(case, args) -> int:
 
     from .run import SimulationError, simulate
 
-    if not args.rigid_cage:
-        print("cagebench simulate: the flexible cage is not available yet; pass --rigid-cage",
-              file=sys.stderr)
-        return 2
+    from cagebench.config import ConfigError
+
+    flexible = not args.rigid_cage
+    if flexible and case.cage.type != "crown":
+        raise ConfigError("cage.type", case.cage.type,
+                          "crown for the flexible cage (window cages are not meshed: use --rigid-cage)")
+    if args.flexbody is not None and (args.rigid_cage or not Path(args.flexbody).is_file()):
+        raise ConfigError("--flexbody", args.flexbody, "an existing flexbody.h5, without --rigid-cage")
     output_dir("--out", args.out)
     check_operating(case)
     try:
-        res = simulate(case, Path(args.out), t_end=args.t_end, rigid_cage=True,
-                       progress_bar=not args.no_progress)
+        if flexible:
+            from cagebench.stress import simulate_with_stress
+
+            res, _ = simulate_with_stress(case, Path(args.out), t_end=args.t_end,
+                                          flexbody=args.flexbody, progress_bar=not args.no_progress)
+        else:
+            res = simulate(case, Path(args.out), t_end=args.t_end, rigid_cage=True,
+                           progress_bar=not args.no_progress)
     except SimulationError as e:
         print(f"cagebench simulate: {e}", file=sys.stderr)
         return 1
@@ -47,6 +64,9 @@ def run_simulate(case, args) -> int:
     keys = ("cage_speed_rpm_mean", "cage_speed_rpm_theory", "cage_slip_rate", "whirl_ratio",
             "pocket_force_max_n", "land_force_max_n", "friction_torque_nmm_mean", "steps",
             "elapsed_s")
-    print(json.dumps({k: s.get(k) for k in keys}, indent=1, default=float))
-    print(f"wrote {Path(args.out) / 'run.h5'} and summary.json")
+    out = {k: s.get(k) for k in keys}
+    if flexible:
+        out["cage_strength"] = s["cage_strength"]
+    print(json.dumps(out, indent=1, default=float))
+    print(f"wrote {Path(args.out) / 'run.h5'} and summary.json" + (", stress.*" if flexible else ""))
     return 0

@@ -121,7 +121,8 @@ def write_results(res: Results, out_dir: Path, case=None):
         f.attrs["schema_version"] = SCHEMA_VERSION
         f.attrs["case"] = res.case_name
         f.attrs["units"] = "SI (m, s, kg, N, N m, rad, rad/s, W)"
-        f.attrs["cage"] = "rigid"
+        f.attrs["cage"] = "flexible" if res.model.n_modes else "rigid"
+        f.attrs["n_modal_coordinates"] = res.model.n_modes
         for k, v in res.stats.items():
             f.attrs[k] = v
         f.attrs["start"] = json.dumps(res.start)

@@ -19,10 +19,11 @@ import numba
 import numpy as np
 
 from . import programmes as prog
-from .bodies import (IP_CAGE_ON, IP_GUIDANCE, IP_KIND, IP_NLIN, IP_NMODES, IP_NSTRIPS, IP_ROWS,
+from . import flexcage
+from .bodies import (IP_CAGE_ON, IP_FLEX, IP_GUIDANCE, IP_KIND, IP_NLIN, IP_NMODES, IP_NSTRIPS, IP_ROWS,
                      IP_RACE_DAMP_MODEL, IP_RING_FREE, IP_TRACTION, IP_TRACTION_OUTER, IP_Z, KIND_LINEAR,
                      P_C_SOLID, P_CBC, P_CONTACT_RADIUS_I, P_CONTACT_RADIUS_O, P_D, P_DM,
-                     P_EI, P_EO, P_ETA, P_FI, P_FO, P_GAP, P_GX, P_H_CONTACT, P_IT_CAGE,
+                     P_EI, P_EO, P_ETA, P_FI, P_FLEX, P_FO, P_GAP, P_GX, P_H_CONTACT, P_IT_CAGE,
                      P_IT_RING, P_IX_CAGE, P_IX_RING, P_J_BALL, P_K_SOLID, P_KC, P_KN,
                      P_LAND_C, P_LAND_L, P_LAND_R, P_LINEAR, P_M_BALL, P_M_CAGE, P_M_RING,
                      P_MU_BC, P_MU_CL, P_R_POCKET, P_RACE_DAMP, P_RIC, P_ROC, P_ROT_PHASE,
@@ -51,7 +52,8 @@ DG_MEXT = 12            # external moment on the inner ring about Y, Z (2)
 DG_RACE_POWER = 14      # traction power at all race contacts [W]
 DG_POCKET_POWER = 15    # friction power in all pockets [W]
 DG_LAND_ROW2 = 16       # DG_LAND_FY ... DG_LAND_HMIN of the second row's cage (5)
-DG_GLOBAL = 21
+DG_FLEX_NEWTON = 21     # flexible cage: Newton iterations of the pocket forces (-1: failed)
+DG_GLOBAL = 22
 DG_QI = 0               # per ball: inner and outer contact load [N]
 DG_QO = 1
 DG_ALPHA_I = 2          # contact angles [rad]
@@ -59,7 +61,10 @@ DG_ALPHA_O = 3
 DG_POCKET_FN = 4        # pocket normal force [N]
 DG_POCKET_SLIDE = 5     # sliding speed in the pocket [m/s]
 DG_POCKET_F = 6         # force on the pocket (cage), inertial frame (3)
-DG_BALL_SIZE = 9
+DG_POCKET_FLOCAL = 9    # flexible cage: the same in the pocket frame [axial, radial, circ] (3)
+DG_POCKET_WALL = 12     # flexible cage: pocket translation along the contact normal [m]
+DG_POCKET_SIDES = 13    # flexible cage: octant signs of the ball offset (3)
+DG_BALL_SIZE = 16
 
 
 def diag_size(n_balls: int, n_rows: int = 1) -> int:
@@ -102,8 +107,8 @@ def pocket_positions(y, p, ip, c0, P, V):
     """Pocket reference points P[j] and their velocities V[j] (inertial frame).
 
     Rigid cage: P_j = c + R(beta) R_x(phi) (0, r_p cos th_j, r_p sin th_j),
-    V_j = v_c + w x (P_j - c). The flexible cage adds its modal displacement of P_j
-    (PHYSICS.md §6) here, from q = y[modal block]; this is the one place that knows.
+    V_j = v_c + w x (P_j - c). The flexible cage then moves each wall by its elastic
+    displacement (flexcage.wall_shifts, PHYSICS.md §6).
     """
     Z = ip[IP_Z]
     rp = p[P_R_POCKET]
@@ -342,6 +347,16 @@ def rhs(t, y, dy, p, ip, tab, rows, diag):
     M_c = np.empty(3)
     P = np.empty((Z, 3))
     V = np.empty((Z, 3))
+    flex = cage_on and ip[IP_FLEX] == 1
+    n_q = ip[IP_NMODES]
+    L = flexcage.offsets(n_q, Z, P_FLEX)
+    m_first = c_first + CAGE_SIZE * n_rows
+    frames = np.empty((Z, 3, 3))
+    sides = np.ones((Z, 3))
+    shift = np.zeros(Z)
+    Fq = np.zeros(n_q)
+    f_local = np.empty(3)
+    a_c = np.empty(3)
     m_b, J_b = p[P_M_BALL], p[P_J_BALL]
     Fb = np.empty(3)
     Mb = np.empty(3)
@@ -354,10 +369,18 @@ def rhs(t, y, dy, p, ip, tab, rows, diag):
         for i in range(3):
             F_c[i] = 0.0
             M_c[i] = 0.0
-        if cage_on:
-            pocket_positions(y, p, ip, c0, P, V)
         cage_pos = y[c0:c0 + 3]
         cage_w = y[c0 + 9:c0 + 12]
+        if cage_on:
+            pocket_positions(y, p, ip, c0, P, V)
+        if flex:
+            cage_axis(y, c0, a_c)
+            w_c = cage_w[0] * a_c[0] + cage_w[1] * a_c[1] + cage_w[2] * a_c[2]
+            mo = m_first + 2 * n_q * row
+            diag[DG_FLEX_NEWTON] = flexcage.pocket_translations(
+                y, p, Z, mo, n_q, L, P, V, cage_pos, cage_w, a_c, w_c, BALLS + BALL_SIZE * row * Z,
+                p[P_GAP], p[P_KC], p[P_KN], frames, sides, shift)
+            Fq[:] = 0.0
         # ---- balls: m b'' = sum F, J w' = sum M
         for j in range(Z):
             o = BALLS + BALL_SIZE * (row * Z + j)
@@ -380,6 +403,13 @@ def rhs(t, y, dy, p, ip, tab, rows, diag):
                                        M_c, diag, dg)
                 pocket_pv += pv
                 pocket_power += pw
+                if flex:
+                    flexcage.add_modal_force(p, L, n_q, j, frames[j], sides[j],
+                                             diag[dg + DG_POCKET_F:dg + DG_POCKET_F + 3], Fq, f_local)
+                    for i in range(3):
+                        diag[dg + DG_POCKET_FLOCAL + i] = f_local[i]
+                        diag[dg + DG_POCKET_SIDES + i] = sides[j, i]
+                    diag[dg + DG_POCKET_WALL] = shift[j]
             for i in range(3):
                 dy[o + i] = v[i]
                 dy[o + 3 + i] = Fb[i] / m_b
@@ -394,6 +424,8 @@ def rhs(t, y, dy, p, ip, tab, rows, diag):
                 land_pv += land_forces(cage_pos, y[c0 + 6:c0 + 9], cage_w, ri_pos, ri_vel, w_i,
                                        1, p, F_c, M_c, F_ri, M_ri, diag, dgl)
             cage_equations(y, dy, c0, F_c, M_c, g, p)
+        if flex:
+            flexcage.modal_equations(y, dy, p, L, mo, n_q, w_c, Fq)
     dy[acc0 + ACC_LAND_PV] = land_pv
     # ---- inner ring (the external loads are already in F_ri, M_ri)
     diag[DG_TORQUE_INNER] = M_ri[0]

@@ -299,6 +299,20 @@ def initial_state(case, model: Model, start: str | None = None) -> tuple[np.ndar
     return y, record
 
 
+def flexible_start(model: Model, body, y0):
+    """y0 with the cage's retained modal coordinates at the quasi-static centrifugal
+    deformation of the start cage speed (rates zero)."""
+    from .flexcage import static_coordinates
+    from .state import modal_offset
+
+    y = y0.copy()
+    c0 = cage_offset(model.n_balls, model.n_rows)
+    mo = modal_offset(model.n_balls, model.n_rows)
+    y[mo:mo + model.n_modes] = static_coordinates(body, float(y[c0 + 9]))
+    y[mo + model.n_modes:mo + 2 * model.n_modes] = 0.0
+    return y
+
+
 def held_axial_reaction(model: Model, y) -> float:
     """Thrust the shaft supplies to a ring held axially, in state y: the axial force of all
     contacts on the ring, from the RHS with the ring released (traction and cage off, as
@@ -319,7 +333,8 @@ def tolerances(case, model: Model, rtol=None, atol=None):
     w = max(abs(v) for v in (model.tab[0, :model.rows[0], 1].tolist()
                             + model.tab[1, :model.rows[1], 1].tolist() + [100.0]))
     atol_v = absolute_tolerances(model.n_balls, model.n_modes, atol or sim.atol,
-                                 b.ball_diameter, w * 0.5 * b.pitch_diameter, w, model.n_rows)
+                                 b.ball_diameter, w * 0.5 * b.pitch_diameter, w, model.n_rows,
+                                 math.sqrt(model.info.get("flexbody_mass_kg", 1.0)))
     return (rtol or sim.rtol), atol_v
 
 
@@ -369,20 +384,28 @@ def integrate(model: Model, y0, t_end, rtol, atol, dt_sample, *, chunk_steps=200
 
 
 def simulate(case, out_dir=None, t_end=None, rigid_cage=True, progress_bar=True,
-             start=None, rtol=None, atol=None, model: Model | None = None, y0=None):
+             start=None, rtol=None, atol=None, model: Model | None = None, y0=None,
+             flexbody=None):
     """Simulate `case` to t_end (default simulation.t_end_s); write DIR/run.h5 and
-    DIR/summary.json if out_dir is given; return a `Results`."""
+    DIR/summary.json if out_dir is given; return a `Results`.
+
+    rigid_cage=False: the cage is the reduced flexible body ``flexbody`` (a FlexBody at
+    the operating temperature, e.g. from flexbody.pipeline.build_flexbody), starting
+    from its quasi-static centrifugal deformation at the start cage speed.
+    """
     from .metrics import summary_metrics
     from .results import Results, write_results
 
-    if not rigid_cage:
-        raise NotImplementedError("the flexible cage is not built yet: use the rigid cage")
+    if not rigid_cage and flexbody is None and model is None:
+        raise ValueError("simulate: a flexible cage needs its flexbody (or a model built with one)")
     sim = case.simulation
     t_end = float(t_end or sim.t_end)
-    model = model or build_model(case, rigid_cage=True)
+    model = model or build_model(case, rigid_cage=True, flexbody=None if rigid_cage else flexbody)
     wall0 = time.perf_counter()
     if y0 is None:
         y0, record = initial_state(case, model, start)
+        if model.n_modes and flexbody is not None:
+            y0 = flexible_start(model, flexbody, y0)
     else:
         record = dict(start="given")
     rtol_, atol_v = tolerances(case, model, rtol, atol)

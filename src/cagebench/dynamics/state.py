@@ -64,11 +64,13 @@ def error_weights(n_balls: int, n_modes: int, n_rows: int = 1) -> np.ndarray:
 
 
 def absolute_tolerances(n_balls: int, n_modes: int, atol: float, length: float,
-                        speed: float, rate: float, n_rows: int = 1) -> np.ndarray:
+                        speed: float, rate: float, n_rows: int = 1,
+                        modal_scale: float = 1.0) -> np.ndarray:
     """Per-component absolute tolerance: atol times a scale of that kind of quantity.
 
     length [m] for positions, speed [m/s] for velocities, rate [rad/s] for angular
-    rates; angles use atol itself (radians), modal coordinates `length`.
+    rates; angles use atol itself (radians); modal coordinates (m kg^½, u = Ψ q with Ψ
+    M-orthonormal) `length` and `speed` times modal_scale (sqrt of the cage mass).
     """
     n = state_size(n_balls, n_modes, n_rows)
     a = np.full(n, atol * length)
@@ -89,6 +91,7 @@ def absolute_tolerances(n_balls: int, n_modes: int, atol: float, length: float,
     m = modal_offset(n_balls, n_rows)
     for r in range(n_rows):
         o = m + 2 * n_modes * r
-        a[o + n_modes:o + 2 * n_modes] = atol * speed
+        a[o:o + n_modes] = atol * length * modal_scale
+        a[o + n_modes:o + 2 * n_modes] = atol * speed * modal_scale
     a[acc_offset(n_balls, n_modes, n_rows):] = 1.0
     return a

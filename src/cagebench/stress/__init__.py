@@ -1,0 +1,212 @@
+"""Stress of the flexible cage over a bearing run (PHYSICS.md §7).
+
+    report = cage_stress(results, body)            # results of a flexible-cage simulate()
+
+σ(x, t) = Σ_i q_i(t) S_i(x) at the body's surface nodes: the retained coordinates are
+the integrated ones of the run, the quasi-static ones Λ_r⁻¹(Φ_p,rᵀ F(t) + ω_c(t)² c_r)
+from the recorded pocket forces (their octant patch loads, flexcage.octant_patch_loads)
+and cage speed. Done in node blocks sized to the number of samples, never as one
+(nodes × 6 × samples) array. Reports the maximum von Mises stress over time and space,
+where (node, region) and when, the equivalent (elastic) strain σ_vm/E, the claw
+deformation (largest radial elastic displacement of the claw tips), the time series of
+both maxima and the field of maxima over time (``stress.h5``, ``stress_envelope.vtu``).
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+BLOCK_FLOATS = 20_000_000        # per node block: block × 6 × samples float64 (160 MB)
+
+
+@dataclass
+class CageStress:
+    t: np.ndarray                      # (n_t,) s
+    von_mises_max_t: np.ndarray        # (n_t,) Pa, max over the surface
+    claw_radial_max_t: np.ndarray      # (n_t,) m, max |radial elastic displacement| of claw tips
+    envelope: np.ndarray               # (n_s,) Pa, max over time at each surface node
+    envelope_sample: np.ndarray        # (n_s,) sample index of that maximum
+    summary: dict = field(default_factory=dict)
+
+
+def modal_history(res, body) -> np.ndarray:
+    """(n_coordinates, n_t) modal coordinates of a flexible-cage run."""
+    from cagebench.dynamics import rhs as R
+    from cagebench.dynamics.flexcage import octant_patch_loads, quasi_static_coordinates
+    from cagebench.dynamics.state import cage_offset, modal_offset
+
+    model = res.model
+    Z, n = model.n_balls, model.n_modes
+    if n == 0 or n != int(body.retained.sum()):
+        raise ValueError("cage_stress: the run has no flexible cage of this body")
+    mo = modal_offset(Z, model.n_rows)
+    c0 = cage_offset(Z, model.n_rows)
+    base = R.DG_GLOBAL + R.DG_BALL_SIZE * np.arange(Z)[:, None]
+    f_local = res.diag[:, base + R.DG_POCKET_FLOCAL + np.arange(3)]     # (n_t, Z, 3)
+    sides = res.diag[:, base + R.DG_POCKET_SIDES + np.arange(3)]
+    Q = np.empty((body.n_coordinates, len(res.t)))
+    Q[body.retained] = res.Y[:, mo:mo + n].T
+    Q[~body.retained] = quasi_static_coordinates(body, octant_patch_loads(f_local, sides),
+                                                 res.Y[:, c0 + 9]).T
+    return Q
+
+
+def cage_stress(res, body, progress=None) -> CageStress:
+    """Von Mises stress, equivalent strain and claw deformation of a flexible-cage run."""
+    from cagebench.flexbody.body import REGION_NAMES
+
+    Q = modal_history(res, body)
+    n_s, n_t = len(body.surface_nodes), Q.shape[1]
+    block = max(16, BLOCK_FLOATS // (6 * n_t))
+    env = np.empty(n_s)
+    when = np.empty(n_s, dtype=np.int64)
+    vm_t = np.zeros(n_t)
+    for s in range(0, n_s, block):
+        sig = np.einsum("nci,it->nct", body.stress_shapes[s:s + block].astype(float), Q)
+        xx, yy, zz, xy, yz, zx = (sig[:, c] for c in range(6))
+        vm = np.sqrt(0.5 * ((xx - yy) ** 2 + (yy - zz) ** 2 + (zz - xx) ** 2)
+                     + 3.0 * (xy ** 2 + yz ** 2 + zx ** 2))                  # PHYSICS §7
+        env[s:s + block], when[s:s + block] = vm.max(axis=1), vm.argmax(axis=1)
+        np.maximum(vm_t, vm.max(axis=0), out=vm_t)
+        if progress is not None:
+            progress(min(s + block, n_s) / n_s)
+    claw_t = claw_tip_radial(body, Q)
+    i = int(np.argmax(env))
+    k = int(np.argmax(claw_t))
+    node = int(body.surface_nodes[i])
+    summary = {
+        "von_mises_max_mpa": float(env[i] / 1e6),
+        "von_mises_max_time_s": float(res.t[when[i]]),
+        "von_mises_max_region": REGION_NAMES.get(int(body.surface_regions[i]), "unclassified"),
+        "von_mises_max_at_mm": (1e3 * body.nodes[node]).round(4).tolist(),
+        "equivalent_strain_max_percent": float(100 * env[i] / body.youngs_modulus),
+        "claw_deformation_max_um": float(1e6 * claw_t[k]),
+        "claw_deformation_max_time_s": float(res.t[k]),
+        "youngs_modulus_mpa": body.youngs_modulus / 1e6,
+        "temperature_c": body.temperature_c,
+        "n_samples": n_t, "n_surface_nodes": n_s,
+    }
+    return CageStress(res.t, vm_t, claw_t, env, when, summary)
+
+
+def claw_tip_radial(body, Q) -> np.ndarray:
+    """(n_t,) largest |radial elastic displacement| over the claw-tip surface nodes."""
+    tips = body.surface_nodes[body.surface_regions == 3]
+    if len(tips) == 0:
+        return np.zeros(Q.shape[1])
+    x = body.nodes[tips]
+    er = np.zeros_like(x)
+    r = np.hypot(x[:, 1], x[:, 2])
+    er[:, 1], er[:, 2] = x[:, 1] / r, x[:, 2] / r
+    shapes = np.einsum("nci,nc->ni", body.mode_shapes[tips].astype(float), er)   # (n_tips, n)
+    return np.abs(shapes @ Q).max(axis=0)
+
+
+def write_stress(stress: CageStress, body, out_dir) -> dict:
+    """DIR/stress.h5, DIR/stress_envelope.vtu, DIR/stress.json; returns the file paths."""
+    import h5py
+    import meshio
+
+    from cagebench.atomic import atomic_path, write_text
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    with atomic_path(out / "stress.h5") as tmp, h5py.File(tmp, "w") as h5:
+        h5.attrs["units"] = "SI: s, Pa, m"
+        h5.attrs["summary"] = json.dumps(stress.summary)
+        h5["time"] = stress.t
+        h5["von_mises_max"] = stress.von_mises_max_t
+        h5["claw_radial_max"] = stress.claw_radial_max_t
+        h5["surface/nodes"] = body.nodes[body.surface_nodes]
+        h5["surface/regions"] = body.surface_regions
+        h5["surface/von_mises_envelope"] = stress.envelope
+        h5["surface/envelope_time"] = stress.t[stress.envelope_sample]
+    field_ = np.zeros(len(body.nodes))
+    field_[body.surface_nodes] = stress.envelope / 1e6
+    t_max = np.zeros(len(body.nodes))
+    t_max[body.surface_nodes] = stress.t[stress.envelope_sample]
+    mesh = meshio.Mesh(1e3 * body.nodes, [("tetra10", body.elements)],
+                       point_data={"von_mises_max_mpa": field_, "time_of_max_s": t_max})
+    with atomic_path(out / "stress_envelope.vtu") as tmp:
+        meshio.write(tmp, mesh, file_format="vtu")
+    write_text(out / "stress.json", json.dumps(stress.summary, indent=1) + "\n")
+    return {"stress_h5": str(out / "stress.h5"), "envelope_vtu": str(out / "stress_envelope.vtu")}
+
+
+def render_envelope(stress: CageStress, body, path, window_size=(1400, 1000)) -> Path:
+    """Off-screen PNG of the von Mises envelope (max over time) on the cage surface."""
+    import pyvista as pv
+
+    from cagebench.flexbody.render import _surface_grid
+    from cagebench.render import save_image
+
+    pv.OFF_SCREEN = True
+    surf = _surface_grid(body)
+    vals = np.zeros(len(body.nodes))
+    vals[body.surface_nodes] = stress.envelope / 1e6
+    surf.point_data["von Mises max [MPa]"] = vals[surf.point_data["node"]]
+    p = pv.Plotter(off_screen=True, window_size=window_size)
+    p.add_mesh(surf, scalars="von Mises max [MPa]", cmap="turbo", smooth_shading=True)
+    s = stress.summary
+    p.add_text(f"max {s['von_mises_max_mpa']:.1f} MPa ({s['von_mises_max_region']}) at "
+               f"t = {1e3 * s['von_mises_max_time_s']:.2f} ms; claw deformation "
+               f"{s['claw_deformation_max_um']:.0f} um", font_size=10)
+    p.view_vector((1.0, 0.35, 0.55), viewup=(0, 0, 1))
+    p.set_background("white")
+    try:
+        image = p.screenshot(return_img=True)
+    finally:
+        p.close()
+    return save_image(image, path)
+
+
+def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress_bar=True,
+                         render=True, mesh_dir=None):
+    """Flexible-cage bearing run and its cage stress (the main job of the workbench).
+
+    ``flexbody``: a FlexBody, a flexbody.h5 path, or None to build it from the case's
+    mesh (mesher cache, or ``mesh_dir``) into DIR/flexbody/. The body is scaled to the
+    operating temperature (E(T), PHYSICS §8). Writes DIR/run.h5, summary.json (with
+    ``cage_strength``), stress.h5, stress.json, stress_envelope.vtu and stress.png.
+    Returns (Results, CageStress).
+    """
+    from cagebench.dynamics.run import simulate
+    from cagebench.flexbody.temperature import flexbody_at_temperature
+
+    T = case.operating.temperature_c
+    mat = case.materials.cage
+    out = Path(out_dir) if out_dir is not None else None
+    if flexbody is None:
+        from cagebench.flexbody.pipeline import build_flexbody
+
+        body, _ = build_flexbody(case, out / "flexbody" if out else None, temperature_c=T,
+                                 mesh_dir=mesh_dir, progress=progress_bar, write_vtu=False)
+    elif isinstance(flexbody, (str, Path)):
+        from cagebench.flexbody.io import read_flexbody
+
+        body = read_flexbody(flexbody)
+    else:
+        body = flexbody
+    if body.temperature_c is None or abs(body.temperature_c - T) > 1e-9:
+        body = flexbody_at_temperature(body, mat, T)
+    res = simulate(case, out, t_end=t_end, rigid_cage=False, flexbody=body,
+                   progress_bar=progress_bar)
+    stress = cage_stress(res, body)
+    if out is not None:
+        write_stress(stress, body, out)
+        _merge_summary(out / "summary.json", stress.summary)
+        if render:
+            render_envelope(stress, body, out / "stress.png")
+    res.summary["cage_strength"] = stress.summary
+    return res, stress
+
+
+def _merge_summary(path: Path, strength: dict):
+    from cagebench.atomic import write_text
+
+    data = json.loads(path.read_text()) if path.is_file() else {}
+    data["cage_strength"] = strength
+    write_text(path, json.dumps(data, indent=1, default=float) + "\n")
