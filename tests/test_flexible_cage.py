@@ -1,0 +1,214 @@
+"""The reduced flexible cage inside the bearing dynamics, and the cage stress of a run.
+
+Outside references:
+- the full FE model's pocket flexibility (all coordinates of the basis = the full
+  inertia-relieved static solution, which CalculiX reproduces: 283.30 µm for 50 N
+  +circumferential on pocket 1, tests/reference/ccx_crosscheck.json) and the
+  translated-sphere contact geometry, solved here by an independent fixed point;
+- the full FE model's centrifugal stress (and CalculiX's, 31.02 MPa at 11 108 r/min);
+- the rotating-frame modal matrices of the reduced body (Λ − ω²S, 2ζΩ + 2ωG,
+  tested against Bryan's factor and the hoop equation in test_flexbody.py) against
+  the compiled RHS's Jacobian.
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from cagebench.config import load_case
+from cagebench.dynamics import rhs as R
+from cagebench.dynamics.bodies import (P_CBC, P_GAP, P_GX, P_KC, P_KN, P_MU_BC, P_R_POCKET,
+                                       build_model)
+from cagebench.dynamics.run import initial_state
+from cagebench.dynamics.state import cage_offset, modal_offset
+from cagebench.flexbody.static import RPM, compare
+
+ROOT = Path(__file__).resolve().parents[1]
+IMPROVED = ROOT / "geometry" / "6208-crown-improved.toml"
+COARSE = ["mesh.size_mm=3.0", "mesh.refine_size_mm=1.5"]
+Z = 11
+
+
+@pytest.fixture(scope="module")
+def cage(tmp_path_factory):
+    from cagebench.flexbody.pipeline import full_model_of_case, surface_regions
+    from cagebench.flexbody.reduction import reduce
+    from cagebench.mesh import mesh_case
+
+    case = load_case(IMPROVED, COARSE)
+    mesh_dir = tmp_path_factory.mktemp("mesh")
+    mesh_case(case, out_dir=mesh_dir, progress=False)
+    model, geometry, _ = full_model_of_case(case, mesh_dir)
+    regions = surface_regions(geometry, model.basis.mesh.doflocs.T, model.surface)
+    body = reduce(model, n_modes=26, surface_regions=regions, temperature_c=25.0)
+    return case, model, body
+
+
+def _frozen(case, body, zeta=0.5):
+    """Model with friction, damping and gravity off, a heavily damped body, a state at rest."""
+    body = dataclasses.replace(body, damping_ratio=np.full(body.n_coordinates, zeta))
+    model = build_model(case, flexbody=body)
+    p, ip = model.p, model.ip
+    p[P_MU_BC] = p[P_CBC] = 0.0
+    p[P_GX:P_GX + 3] = 0.0
+    y0, _ = initial_state(case, model, "rest")
+    c0 = cage_offset(Z)
+    y0[c0 + 3:c0 + 12] = 0.0
+    return body, model, y0
+
+
+def _centre_balls(model, y0):
+    """Every ball at rest at its pocket centre (no pocket contact)."""
+    c0 = cage_offset(Z)
+    for j in range(Z):
+        th = 2 * math.pi * j / Z
+        o = 12 + 9 * j
+        y0[o:o + 3] = (y0[c0], model.p[P_R_POCKET] * math.cos(th), model.p[P_R_POCKET] * math.sin(th))
+        y0[o + 3:o + 9] = 0.0
+
+
+def _settle(model, y0, t_end=0.05):
+    """Integrate only the modal block with everything else frozen; final state and diag."""
+    mo, n = modal_offset(Z), model.n_modes
+    dy, dg = np.zeros_like(y0), np.zeros(R.diag_size(Z))
+
+    def f(t, z):
+        y = y0.copy()
+        y[mo:mo + 2 * n] = z
+        R.rhs(0.0, y, dy, model.p, model.ip, model.tab, model.rows, dg)
+        return dy[mo:mo + 2 * n].copy()
+
+    z0 = y0[mo:mo + 2 * n].copy()
+    sol = solve_ivp(f, (0, t_end), z0, method="LSODA", rtol=1e-9, atol=1e-14)
+    y = y0.copy()
+    y[mo:mo + 2 * n] = sol.y[:, -1]
+    R.rhs(0.0, y, dy, model.p, model.ip, model.tab, model.rows, dg)
+    return y, dg, np.abs(dy[mo + n:mo + 2 * n]).max()
+
+
+def test_pocket_flexibility_is_the_full_models(cage, ccx_reference):
+    _, model, body = cage
+    ref, same_mesh = ccx_reference("cage_test_mesh", model.basis.mesh)
+    c_full = (body.pocket_map[0, 0] ** 2 / body.eigenvalues).sum()        # +circumferential
+    assert 50 * c_full * 1e6 == pytest.approx(ref["pocket1_+circumferential"]["ccx_pocket_displacement_um"],
+                                              rel=1e-4 if same_mesh else 0.03)
+
+
+def test_ball_pressed_into_a_pocket_settles_at_the_static_equilibrium(cage):
+    """A ball held 20 µm beyond the pocket gap (plus small axial/radial offsets): the
+    settled pocket force and translation equal the static solution of a sphere
+    translated by the full-model pocket flexibility."""
+    case, _, body = cage
+    body, model, y0 = _frozen(case, body)
+    p = model.p
+    rp, g, Kc, Kn = p[P_R_POCKET], p[P_GAP], p[P_KC], p[P_KN]
+    d = np.array([5e-6, -5e-6, g + 20e-6])             # local (axial, radial, circumferential)
+    c0 = cage_offset(Z)
+    _centre_balls(model, y0)
+    y0[12:15] = np.array([y0[c0], rp, 0.0]) + np.array([d[0], d[1], d[2]])   # pocket 1 at angle 0
+    y, dg, acc = _settle(model, y0)
+    assert acc < 1e-6
+    k = R.DG_GLOBAL
+    F_dyn = dg[k + R.DG_POCKET_FN]
+    assert np.all(dg[R.DG_GLOBAL + R.DG_BALL_SIZE * np.arange(1, Z) + R.DG_POCKET_FN] == 0)
+    # reference: u_c = S C Sᵀ F n, n = (d − u_c)/|d − u_c|, F = law(|d − u_c|); octant (+, −, +)
+    C6 = np.einsum("ki,li->kl", body.pocket_map[0], body.pocket_map[0] / body.eigenvalues)
+    sel, sgn = [2, 5, 0], np.array([1.0, -1.0, 1.0])   # +axial, −radial, +circumferential
+    C3 = sgn[:, None] * C6[np.ix_(sel, sel)] * sgn[None, :]
+    law = lambda x: 0.0 if x <= 0 else (Kc * x if x <= g else Kc * g + Kn * (x - g) ** 1.5)
+    from scipy.optimize import fsolve
+
+    def residual(u_um):                                   # u = C3 F(u) n(u), in µm
+        e = d - 1e-6 * u_um
+        return u_um - 1e6 * C3 @ (law(np.linalg.norm(e)) * e / np.linalg.norm(e))
+
+    u = 1e-6 * fsolve(residual, np.zeros(3), xtol=1e-13)
+    F = law(np.linalg.norm(d - u))
+    assert np.abs(residual(1e6 * u)).max() < 1e-6
+    assert F_dyn == pytest.approx(F, rel=1e-4)                # measured 4e-6
+    assert dg[k + R.DG_POCKET_WALL] == pytest.approx(u @ (d - u) / np.linalg.norm(d - u), rel=2e-3)
+    assert 1.0 < F < 20.0                                   # a real, non-trivial contact
+
+
+def test_modal_block_jacobian_is_the_rotating_frame_system(cage):
+    """∂q''/∂q = −(Λ − ω²S), ∂q''/∂q' = −(2ζΩ + 2ωG) of the compiled RHS (no contact)."""
+    case, _, body = cage
+    body, model, y0 = _frozen(case, body, zeta=0.02)
+    omega = 11108 * RPM
+    c0 = cage_offset(Z)
+    y0[c0 + 9] = omega
+    mo, n = modal_offset(Z), model.n_modes
+    dy, dg = np.zeros_like(y0), np.zeros(R.diag_size(Z))
+
+    def qdd(y):
+        R.rhs(0.0, y, dy, model.p, model.ip, model.tab, model.rows, dg)
+        return dy[mo + n:mo + 2 * n].copy()
+
+    base = qdd(y0)
+    h = 1e-9
+    J = np.empty((n, 2 * n))
+    for i in range(2 * n):
+        y = y0.copy()
+        y[mo + i] += h
+        J[:, i] = (qdd(y) - base) / h
+    sys = body.retained_system(omega)
+    scale = sys["stiffness"].max()
+    np.testing.assert_allclose(J[:, :n], -sys["stiffness"], atol=1e-6 * scale)
+    np.testing.assert_allclose(J[:, n:], -sys["damping"], atol=1e-6 * np.abs(sys["damping"]).max())
+    # and the load: q'' at q = 0 is the centrifugal load ω² c
+    np.testing.assert_allclose(base, sys["centrifugal_load"], rtol=1e-9)
+
+
+def test_spinning_cage_settles_at_the_full_model_centrifugal_stress(cage, ccx_reference):
+    """Cage at 11 108 r/min, balls centred (no contact): the settled stress is the full FE
+    model's centrifugal stress (spin softening adds < 0.3 % here) and CalculiX's."""
+    from cagebench.stress import cage_stress
+
+    case, model_fe, body0 = cage
+    body, model, y0 = _frozen(case, body0)
+    omega = 11108 * RPM
+    c0 = cage_offset(Z)
+    y0[c0 + 9] = omega
+    _centre_balls(model, y0)
+    y, dg, acc = _settle(model, y0, t_end=0.05)
+    assert acc < 1e-3 * omega**2 * np.abs(body.centrifugal_load).max()
+
+    class Run:                                             # one sample, as a Results holds it
+        t = np.array([0.0])
+        Y = y[None, :]
+        diag = dg[None, :]
+
+    Run.model = model
+    s = cage_stress(Run, body).summary
+    full = compare(model_fe, body0, omega=omega)["full_von_mises_max_mpa"]
+    ref, _ = ccx_reference("cage_test_mesh", model_fe.basis.mesh)
+    assert s["von_mises_max_mpa"] == pytest.approx(full, rel=0.005)   # measured +0.35 % (spin softening)
+    assert s["von_mises_max_mpa"] == pytest.approx(ref["centrifugal"]["ccx_von_mises_max_mpa"], rel=0.02)
+
+
+def test_flexible_run_writes_the_cage_stress(cage, tmp_path):
+    from cagebench.stress import simulate_with_stress
+
+    case, _, body = cage
+    case = load_case(IMPROVED, COARSE + ["simulation.sample_interval_s=2e-5"])
+    res, stress = simulate_with_stress(case, tmp_path, t_end=0.002, flexbody=body,
+                                       progress_bar=False)
+    assert res.stats["status"] == "done"
+    s = json.loads((tmp_path / "summary.json").read_text())["cage_strength"]
+    for k in ("von_mises_max_mpa", "von_mises_max_time_s", "von_mises_max_region",
+              "equivalent_strain_max_percent", "claw_deformation_max_um"):
+        assert k in s
+    for f in ("run.h5", "stress.h5", "stress.json", "stress_envelope.vtu", "stress.png"):
+        assert (tmp_path / f).is_file(), f
+    # the stress never falls below the centrifugal part alone, and stays physical
+    assert 25 < s["von_mises_max_mpa"] < 200
+    assert s["equivalent_strain_max_percent"] == pytest.approx(
+        100 * s["von_mises_max_mpa"] / 6000.0, rel=1e-9)
+    assert np.all(stress.von_mises_max_t <= stress.envelope.max() * (1 + 1e-12))
+    assert res.per_ball(R.DG_POCKET_FN).max() < 500.0      # no runaway (rigid cage: ~100 N)
