@@ -22,7 +22,7 @@ demo: $(STAMP)
 	$(BIN)/cagebench mesh $(CASE) --out $(DEMO)/mesh
 	$(BIN)/cagebench render-mesh $(CASE) --mesh $(DEMO)/mesh --out $(DEMO)/cage.png
 	$(BIN)/cagebench modes $(CASE) --mesh $(DEMO)/mesh --out $(DEMO)/flexbody --render
-	$(BIN)/cagebench simulate $(CASE) --rigid-cage --out $(DEMO)/rigid-cage
+	$(BIN)/cagebench simulate $(CASE) --flexbody $(DEMO)/flexbody/flexbody.h5 --out $(DEMO)/run
 	@echo "demo results in $(DEMO)/"
 
 test: $(STAMP)
@@ -30,6 +30,8 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done
+	@echo "== benchmarks/bench_dynamics.py --flexible"; $(BIN)/python benchmarks/bench_dynamics.py --flexible
+	@echo "== benchmarks/flex_convergence.py"; $(BIN)/python benchmarks/flex_convergence.py
 
 mesh-study: $(STAMP)
 	$(BIN)/python benchmarks/mesh_study.py

@@ -3,9 +3,11 @@
 26 000 r/min, axial 550 N, radial 850 N, 25 °C, started from quasi-static equilibrium.
 Target: <= 20 s wall on the 2-core CI machine, numba compile (cached) excluded and
 reported separately. Prints the cost per shaft revolution, the step count and the
-summary metrics.
+summary metrics. ``--flexible``: the same with the flexible cage (the production-mesh
+body of the improved cage is built first, its time reported apart) and the stress
+recovery.
 
-    .venv/bin/python benchmarks/bench_dynamics.py [--t-end 0.1] [--case geometry/...toml]
+    .venv/bin/python benchmarks/bench_dynamics.py [--t-end 0.1] [--case geometry/...toml] [--flexible]
 """
 from __future__ import annotations
 
@@ -22,7 +24,10 @@ def main(argv=None) -> int:
     ap.add_argument("--case", default="geometry/6208-crown-baseline.toml")
     ap.add_argument("--t-end", type=float, default=0.1)
     ap.add_argument("--target-s", type=float, default=20.0)
+    ap.add_argument("--flexible", action="store_true", help="flexible cage + stress recovery")
     args = ap.parse_args(argv)
+    if args.flexible:
+        return flexible(args)
 
     t0 = time.perf_counter()
     from cagebench.config import load_case
@@ -47,6 +52,36 @@ def main(argv=None) -> int:
           f"mean step {args.t_end / s['steps'] * 1e6:.2f} us")
     print(json.dumps(s, indent=1, default=float))
     return 0 if wall <= args.target_s else 1
+
+
+def flexible(args) -> int:
+    from pathlib import Path
+
+    from cagebench.config import load_case
+    from cagebench.flexbody.pipeline import build_flexbody
+    from cagebench.stress import simulate_with_stress
+
+    root = Path(__file__).resolve().parents[1]
+    case = load_case(args.case if "crown" in args.case and "baseline" not in args.case
+                     else root / "geometry" / "6208-crown-improved.toml")
+    t0 = time.perf_counter()
+    body, _ = build_flexbody(case, temperature_c=case.operating.temperature_c)
+    t_body = time.perf_counter() - t0
+    simulate_with_stress(case, None, t_end=2e-5, flexbody=body, progress_bar=False)  # compile
+    t1 = time.perf_counter()
+    res, stress = simulate_with_stress(case, None, t_end=args.t_end, flexbody=body,
+                                       progress_bar=False)
+    wall = time.perf_counter() - t1
+    s = res.summary
+    revs = s["inner_speed_rpm_mean"] / 60.0 * args.t_end
+    print(f"case {case.name}, flexible cage ({res.model.n_modes} integrated coordinates of "
+          f"{body.n_coordinates}): {args.t_end} s = {revs:.1f} shaft revolutions")
+    print(f"flexbody build {t_body:.1f} s; dynamics {s['elapsed_s']:.2f} s; dynamics + stress "
+          f"recovery {wall:.2f} s (target <= {args.target_s} s for the dynamics); "
+          f"cost per revolution {s['elapsed_s'] / revs * 1e3:.1f} ms; steps {s['steps']}; "
+          f"load average {os.getloadavg()[0]:.2f}")
+    print(json.dumps(stress.summary, indent=1, default=float))
+    return 0 if s["elapsed_s"] <= args.target_s else 1
 
 
 if __name__ == "__main__":

@@ -150,4 +150,13 @@ def summary_metrics(res) -> dict:
     )
     if res.model.n_rows == 2:
         out["row_2"] = cage_metrics(res.for_row(1), m, tw, w_i, n_th)
+    if res.model.n_modes:                     # flexible cage (flexcage.py)
+        it = res.d(R.DG_FLEX_NEWTON)
+        out.update(cage="flexible", n_retained_coordinates=res.model.n_modes,
+                   pocket_wall_displacement_um_max=float(
+                       1e6 * np.max(np.abs(res.per_ball(R.DG_POCKET_WALL)[m]))),
+                   pocket_newton_iterations_max=int(np.max(it)),
+                   pocket_newton_failed_samples=int(np.sum(it < 0)))
+    else:
+        out["cage"] = "rigid"
     return out

@@ -12,7 +12,8 @@ import numpy as np
 
 from ..atomic import atomic_path, write_text
 from . import rhs as R
-from .state import ANGLES, BALL_SIZE, BALLS, CAGE_SIZE, RING, RING_RATE, acc_offset, cage_offset
+from .state import (ANGLES, BALL_SIZE, BALLS, CAGE_SIZE, RING, RING_RATE, acc_offset, cage_offset,
+                    modal_offset)
 
 SCHEMA_VERSION = 1
 
@@ -103,11 +104,19 @@ class Results:
         Z = self.n_balls
         return self.diag[:, R.DG_GLOBAL + R.DG_BALL_SIZE * np.arange(Z) + k]   # (n, Z)
 
+    def per_ball_vector(self, k, m=3):
+        """(n, Z, m) per-ball diagnostics k .. k+m-1."""
+        idx = R.DG_GLOBAL + R.DG_BALL_SIZE * np.arange(self.n_balls)[:, None] + k + np.arange(m)
+        return self.diag[:, idx]
+
     @property
     def pocket_force(self):
-        Z = self.n_balls
-        idx = R.DG_GLOBAL + R.DG_BALL_SIZE * np.arange(Z)[:, None] + R.DG_POCKET_F + np.arange(3)
-        return self.diag[:, idx]
+        return self.per_ball_vector(R.DG_POCKET_F)
+
+    @property
+    def pocket_force_local(self):
+        """Flexible cage: pocket forces in the pocket frames [axial, radial, circumferential]."""
+        return self.per_ball_vector(R.DG_POCKET_FLOCAL)
 
     def d(self, k, m=1):
         return self.diag[:, k] if m == 1 else self.diag[:, k:k + m]
@@ -161,10 +170,21 @@ def write_results(res: Results, out_dir: Path, case=None):
             g["angles"] = rr.cage_angles
             g["velocity"] = rr.cage_velocity
             g["omega"] = rr.cage_omega
+            if res.model.n_modes:
+                n, mo = res.model.n_modes, modal_offset(res.model.n_balls, res.model.n_rows)
+                g["modal_coordinates"] = res.Y[:, mo:mo + n]
+                g["modal_velocities"] = res.Y[:, mo + n:mo + 2 * n]
+                g["modal_coordinates"].attrs["basis"] = "retained coordinates of flexbody.h5"
         g = f.create_group("pockets")
         g["force"] = res.pocket_force
         g["normal_force"] = res.per_ball(R.DG_POCKET_FN)
         g["sliding_speed"] = res.per_ball(R.DG_POCKET_SLIDE)
+        if res.model.n_modes:
+            g["force_local"] = res.pocket_force_local
+            g["force_local"].attrs["components"] = "axial, radial, circumferential (pocket frame)"
+            g["wall_displacement"] = res.per_ball(R.DG_POCKET_WALL)
+            g["offset_octant"] = res.per_ball_vector(R.DG_POCKET_SIDES)
+            f["newton_iterations"] = res.d(R.DG_FLEX_NEWTON)
         for r in range(res.model.n_rows):
             o = 0 if r == 0 else R.DG_LAND_ROW2
             g = f.create_group("guide_land" if r == 0 else f"guide_land_{r + 1}")

@@ -13,6 +13,7 @@ both maxima and the field of maxima over time (``stress.h5``, ``stress_envelope.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -46,7 +47,7 @@ def modal_history(res, body) -> np.ndarray:
     c0 = cage_offset(Z, model.n_rows)
     base = R.DG_GLOBAL + R.DG_BALL_SIZE * np.arange(Z)[:, None]
     f_local = res.diag[:, base + R.DG_POCKET_FLOCAL + np.arange(3)]     # (n_t, Z, 3)
-    sides = res.diag[:, base + R.DG_POCKET_SIDES + np.arange(3)]
+    sides = res.diag[:, base + R.DG_POCKET_SIDES + np.arange(3)]        # offset octant
     Q = np.empty((body.n_coordinates, len(res.t)))
     Q[body.retained] = res.Y[:, mo:mo + n].T
     Q[~body.retained] = quasi_static_coordinates(body, octant_patch_loads(f_local, sides),
@@ -65,7 +66,8 @@ def cage_stress(res, body, progress=None) -> CageStress:
     when = np.empty(n_s, dtype=np.int64)
     vm_t = np.zeros(n_t)
     for s in range(0, n_s, block):
-        sig = np.einsum("nci,it->nct", body.stress_shapes[s:s + block].astype(float), Q)
+        S = body.stress_shapes[s:s + block].astype(float)
+        sig = (S.reshape(-1, S.shape[2]) @ Q).reshape(S.shape[0], 6, n_t)     # BLAS
         xx, yy, zz, xy, yz, zx = (sig[:, c] for c in range(6))
         vm = np.sqrt(0.5 * ((xx - yy) ** 2 + (yy - zz) ** 2 + (zz - xx) ** 2)
                      + 3.0 * (xy ** 2 + yz ** 2 + zx ** 2))                  # PHYSICS §7
@@ -169,7 +171,8 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
 
     ``flexbody``: a FlexBody, a flexbody.h5 path, or None to build it from the case's
     mesh (mesher cache, or ``mesh_dir``) into DIR/flexbody/. The body is scaled to the
-    operating temperature (E(T), PHYSICS §8). Writes DIR/run.h5, summary.json (with
+    operating temperature (E(T), PHYSICS §8) and given the modal damping ratio
+    ``simulation.modal_damping``. Writes DIR/run.h5, summary.json (with
     ``cage_strength``), stress.h5, stress.json, stress_envelope.vtu and stress.png.
     Returns (Results, CageStress).
     """
@@ -192,6 +195,8 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
         body = flexbody
     if body.temperature_c is None or abs(body.temperature_c - T) > 1e-9:
         body = flexbody_at_temperature(body, mat, T)
+    zeta = case.simulation.modal_damping                     # ζ of the cage modes (config)
+    body = dataclasses.replace(body, damping_ratio=np.full(body.n_coordinates, zeta))
     res = simulate(case, out, t_end=t_end, rigid_cage=False, flexbody=body,
                    progress_bar=progress_bar)
     stress = cage_stress(res, body)
