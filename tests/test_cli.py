@@ -97,7 +97,10 @@ BAD = [
     (["static", CROWN, "--out", "{t}/a-file", "--speed-rpm", "1000"], "--out"),
     (["static", WINDOW, "--out", "{t}/out", "--speed-rpm", "1000"], "cage.type"),
     # simulate
-    (["simulate", CROWN, "--out", "{t}/out"], "--rigid-cage"),
+    (["simulate", WINDOW, "--out", "{t}/out"], "cage.type"),          # flexible: crown only
+    (["simulate", CROWN, "--out", "{t}/out", "--flexbody", "{t}/nope.h5"], "--flexbody"),
+    (["simulate", CROWN, "--rigid-cage", "--flexbody", "{t}/nope.h5", "--out", "{t}/out"],
+     "--flexbody"),
     (["simulate", CROWN, "--rigid-cage"], "--out"),
     (["simulate", CROWN, "--rigid-cage", "--out", "{t}/out", "--t-end", "-1"], "--t-end"),
     (["simulate", CROWN, "--rigid-cage", "--out", "{t}/out", "--t-end", "0"], "--t-end"),
