@@ -8,6 +8,26 @@ import numpy as np
 import pytest
 
 CCX_REFERENCE = Path(__file__).parent / "reference" / "ccx_crosscheck.json"
+IMPROVED = Path(__file__).resolve().parents[1] / "geometry" / "6208-crown-improved.toml"
+COARSE = ["mesh.size_mm=3.0", "mesh.refine_size_mm=1.5"]      # the test mesh of the 6208 cage
+
+
+@pytest.fixture(scope="session")
+def coarse_cage(tmp_path_factory):
+    """(case, mesh_dir, full FE model, reduced body) of the improved 6208 cage at the test
+    mesh (26 flexible modes, 25 °C): shared by the flexbody and flexible-cage tests."""
+    from cagebench.config import load_case
+    from cagebench.flexbody.pipeline import full_model_of_case, surface_regions
+    from cagebench.flexbody.reduction import reduce
+    from cagebench.mesh import mesh_case
+
+    case = load_case(IMPROVED, COARSE)
+    mesh_dir = tmp_path_factory.mktemp("mesh")
+    mesh_case(case, out_dir=mesh_dir, progress=False)
+    model, geometry, _ = full_model_of_case(case, mesh_dir)
+    regions = surface_regions(geometry, model.basis.mesh.doflocs.T, model.surface)
+    body = reduce(model, n_modes=26, surface_regions=regions, temperature_c=25.0)
+    return case, mesh_dir, model, body
 
 
 def _fingerprint(mesh) -> dict:

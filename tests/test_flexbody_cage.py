@@ -18,31 +18,19 @@ import numpy as np
 import pytest
 
 from cagebench.cli import main
-from cagebench.config import load_case
 from cagebench.flexbody import samples
 from cagebench.flexbody.body import REGION_NAMES
 from cagebench.flexbody.interface import DIRECTIONS
 from cagebench.flexbody.io import LAYOUT, read_flexbody, write_flexbody, write_modes_vtu
-from cagebench.flexbody.pipeline import full_model_of_case, surface_regions
-from cagebench.flexbody.reduction import reduce
 from cagebench.flexbody.static import RPM, compare, patch_loads
 
 ROOT = Path(__file__).resolve().parents[1]
 IMPROVED = ROOT / "geometry" / "6208-crown-improved.toml"
-COARSE = ["mesh.size_mm=3.0", "mesh.refine_size_mm=1.5"]
 
 
 @pytest.fixture(scope="module")
-def cage(tmp_path_factory):
-    from cagebench.mesh import mesh_case
-
-    case = load_case(IMPROVED, COARSE)
-    mesh_dir = tmp_path_factory.mktemp("mesh")
-    mesh_case(case, out_dir=mesh_dir, progress=False)
-    model, geometry, _ = full_model_of_case(case, mesh_dir)
-    regions = surface_regions(geometry, model.basis.mesh.doflocs.T, model.surface)
-    body = reduce(model, n_modes=26, surface_regions=regions, temperature_c=25.0)
-    return case, mesh_dir, model, body
+def cage(coarse_cage):
+    return coarse_cage
 
 
 def test_cage_modes_plausible(cage):

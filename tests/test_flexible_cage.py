@@ -36,17 +36,8 @@ Z = 11
 
 
 @pytest.fixture(scope="module")
-def cage(tmp_path_factory):
-    from cagebench.flexbody.pipeline import full_model_of_case, surface_regions
-    from cagebench.flexbody.reduction import reduce
-    from cagebench.mesh import mesh_case
-
-    case = load_case(IMPROVED, COARSE)
-    mesh_dir = tmp_path_factory.mktemp("mesh")
-    mesh_case(case, out_dir=mesh_dir, progress=False)
-    model, geometry, _ = full_model_of_case(case, mesh_dir)
-    regions = surface_regions(geometry, model.basis.mesh.doflocs.T, model.surface)
-    body = reduce(model, n_modes=26, surface_regions=regions, temperature_c=25.0)
+def cage(coarse_cage):
+    case, _, model, body = coarse_cage
     return case, model, body
 
 
@@ -54,7 +45,7 @@ def _frozen(case, body, zeta=0.5):
     """Model with friction, damping and gravity off, a heavily damped body, a state at rest."""
     body = dataclasses.replace(body, damping_ratio=np.full(body.n_coordinates, zeta))
     model = build_model(case, flexbody=body)
-    p, ip = model.p, model.ip
+    p = model.p
     p[P_MU_BC] = p[P_CBC] = 0.0
     p[P_GX:P_GX + 3] = 0.0
     y0, _ = initial_state(case, model, "rest")

@@ -76,13 +76,16 @@ def render_mesh(mesh_path, png_path, *, window_size=(1400, 1050), show_edges=Tru
     p.add_axes(line_width=2, labels_off=False)
     if title:
         p.add_text(title, font_size=11, color="black")
-    png_path = Path(png_path)
+    return save_screenshot(p, png_path)
+
+
+def save_screenshot(plotter, path) -> Path:
+    """Screenshot of an off-screen plotter written atomically (``save_image``); closes it."""
     try:
-        image = p.screenshot(return_img=True)
+        image = plotter.screenshot(return_img=True)
     finally:
-        p.close()
-    save_image(image, png_path)
-    return png_path
+        plotter.close()
+    return save_image(image, path)
 
 
 def save_image(image: np.ndarray, path) -> Path:

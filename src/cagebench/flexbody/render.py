@@ -23,6 +23,9 @@ def render_modes(body, path, n_modes: int = 6, amplitude_mm: float | None = None
     coloured by displacement magnitude, with the undeformed outline."""
     import pyvista as pv
 
+    from cagebench.render import _quiet_vtk
+
+    _quiet_vtk()
     pv.OFF_SCREEN = True
     surf = _surface_grid(body)
     ids = surf.point_data["node"]
@@ -49,10 +52,6 @@ def render_modes(body, path, n_modes: int = 6, amplitude_mm: float | None = None
         p.reset_camera()
         p.camera.zoom(1.25)
     p.set_background("white")
-    from cagebench.render import save_image
+    from cagebench.render import save_screenshot
 
-    try:
-        image = p.screenshot(return_img=True)
-    finally:
-        p.close()
-    return save_image(image, path)
+    return save_screenshot(p, path)

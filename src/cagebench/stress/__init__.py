@@ -143,7 +143,7 @@ def render_envelope(stress: CageStress, body, path, window_size=(1400, 1000)) ->
     import pyvista as pv
 
     from cagebench.flexbody.render import _surface_grid
-    from cagebench.render import save_image
+    from cagebench.render import save_screenshot
 
     pv.OFF_SCREEN = True
     surf = _surface_grid(body)
@@ -158,11 +158,7 @@ def render_envelope(stress: CageStress, body, path, window_size=(1400, 1000)) ->
                f"{s['claw_deformation_max_um']:.0f} um", font_size=10)
     p.view_vector((1.0, 0.35, 0.55), viewup=(0, 0, 1))
     p.set_background("white")
-    try:
-        image = p.screenshot(return_img=True)
-    finally:
-        p.close()
-    return save_image(image, path)
+    return save_screenshot(p, path)
 
 
 def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress_bar=True,
