@@ -201,5 +201,8 @@ def test_flexible_run_writes_the_cage_stress(cage, tmp_path):
     assert 25 < s["von_mises_max_mpa"] < 200
     assert s["equivalent_strain_max_percent"] == pytest.approx(
         100 * s["von_mises_max_mpa"] / 6000.0, rel=1e-9)
-    assert np.all(stress.von_mises_max_t <= stress.envelope.max() * (1 + 1e-12))
+    # the two reductions agree: max over nodes of the envelope = max over the window's samples
+    w = stress.t >= s["window_start_s"]
+    assert stress.envelope.max() == pytest.approx(stress.von_mises_max_t[w].max(), rel=1e-12)
+    assert s["von_mises_max_mpa_whole_run"] >= s["von_mises_max_mpa"]
     assert res.per_ball(R.DG_POCKET_FN).max() < 500.0      # no runaway (rigid cage: ~100 N)

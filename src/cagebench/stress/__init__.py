@@ -56,11 +56,19 @@ def modal_history(res, body) -> np.ndarray:
 
 
 def cage_stress(res, body, progress=None) -> CageStress:
-    """Von Mises stress, equivalent strain and claw deformation of a flexible-cage run."""
+    """Von Mises stress, equivalent strain and claw deformation of a flexible-cage run.
+
+    Maxima and the envelope are taken over the analysis window of the dynamics metrics
+    (t ≥ start + SETTLE_FRACTION (t_end − start): the start-up from the kinematic initial
+    state is dropped); the whole-run maximum is reported too (``..._whole_run``)."""
+    from cagebench.dynamics.metrics import SETTLE_FRACTION
     from cagebench.flexbody.body import REGION_NAMES
 
     Q = modal_history(res, body)
     n_s, n_t = len(body.surface_nodes), Q.shape[1]
+    t = np.asarray(res.t)
+    window = np.flatnonzero(t >= t[0] + SETTLE_FRACTION * (t[-1] - t[0]))
+    w0 = int(window[0])
     block = max(16, BLOCK_FLOATS // (6 * n_t))
     env = np.empty(n_s)
     when = np.empty(n_s, dtype=np.int64)
@@ -71,15 +79,16 @@ def cage_stress(res, body, progress=None) -> CageStress:
         xx, yy, zz, xy, yz, zx = (sig[:, c] for c in range(6))
         vm = np.sqrt(0.5 * ((xx - yy) ** 2 + (yy - zz) ** 2 + (zz - xx) ** 2)
                      + 3.0 * (xy ** 2 + yz ** 2 + zx ** 2))                  # PHYSICS §7
-        env[s:s + block], when[s:s + block] = vm.max(axis=1), vm.argmax(axis=1)
+        env[s:s + block], when[s:s + block] = vm[:, w0:].max(axis=1), w0 + vm[:, w0:].argmax(axis=1)
         np.maximum(vm_t, vm.max(axis=0), out=vm_t)
         if progress is not None:
             progress(min(s + block, n_s) / n_s)
     claw_t = claw_tip_radial(body, Q)
     i = int(np.argmax(env))
-    k = int(np.argmax(claw_t))
+    k = w0 + int(np.argmax(claw_t[w0:]))
     node = int(body.surface_nodes[i])
     summary = {
+        "window_start_s": float(t[w0]),
         "von_mises_max_mpa": float(env[i] / 1e6),
         "von_mises_max_time_s": float(res.t[when[i]]),
         "von_mises_max_region": REGION_NAMES.get(int(body.surface_regions[i]), "unclassified"),
@@ -87,6 +96,10 @@ def cage_stress(res, body, progress=None) -> CageStress:
         "equivalent_strain_max_percent": float(100 * env[i] / body.youngs_modulus),
         "claw_deformation_max_um": float(1e6 * claw_t[k]),
         "claw_deformation_max_time_s": float(res.t[k]),
+        "von_mises_mean_of_max_mpa": float(vm_t[w0:].mean() / 1e6),
+        "von_mises_max_mpa_whole_run": float(vm_t.max() / 1e6),
+        "von_mises_max_time_s_whole_run": float(t[int(np.argmax(vm_t))]),
+        "claw_deformation_max_um_whole_run": float(1e6 * claw_t.max()),
         "youngs_modulus_mpa": body.youngs_modulus / 1e6,
         "temperature_c": body.temperature_c,
         "n_samples": n_t, "n_surface_nodes": n_s,
