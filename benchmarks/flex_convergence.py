@@ -4,7 +4,8 @@ the reduced basis (frequency limit of the integrated coordinates, number of norm
 
     python benchmarks/flex_convergence.py [--t-end 0.02] [--size MM]
 
-Prints one JSON line per variant: von Mises max, claw deformation, pocket force max, steps.
+Prints one JSON line per variant: von Mises max over the analysis window, its time
+average, the whole-run max, claw deformation, pocket force max, steps.
 """
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--config", default=str(ROOT / "geometry" / "6208-crown-improved.toml"))
-    ap.add_argument("--t-end", type=float, default=0.02)
+    ap.add_argument("--t-end", type=float, default=0.05)
     ap.add_argument("--size", type=float, default=None, help="mesh size mm (default: preset)")
     args = ap.parse_args(argv)
 
@@ -49,6 +50,8 @@ def main(argv=None) -> int:
                                        progress_bar=False)
         s = st.summary
         row = dict(variant=name, von_mises_max_mpa=round(s["von_mises_max_mpa"], 3),
+                   von_mises_mean_of_max_mpa=round(s["von_mises_mean_of_max_mpa"], 3),
+                   von_mises_max_mpa_whole_run=round(s["von_mises_max_mpa_whole_run"], 3),
                    claw_deformation_max_um=round(s["claw_deformation_max_um"], 2),
                    pocket_force_max_n=round(res.summary["pocket_force_max_n"], 3),
                    retained=res.model.n_modes, steps=res.stats["steps"],
@@ -57,6 +60,8 @@ def main(argv=None) -> int:
             ref = row
         else:
             row["von_mises_change"] = round(row["von_mises_max_mpa"] / ref["von_mises_max_mpa"] - 1, 5)
+            row["mean_change"] = round(row["von_mises_mean_of_max_mpa"]
+                                       / ref["von_mises_mean_of_max_mpa"] - 1, 5)
             row["claw_change"] = round(row["claw_deformation_max_um"] / ref["claw_deformation_max_um"] - 1, 5)
         print(json.dumps(row), flush=True)
     return 0

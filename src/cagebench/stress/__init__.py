@@ -208,7 +208,15 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
     body = dataclasses.replace(body, damping_ratio=np.full(body.n_coordinates, zeta))
     res = simulate(case, out, t_end=t_end, rigid_cage=False, flexbody=body,
                    progress_bar=progress_bar)
-    stress = cage_stress(res, body)
+    from tqdm import tqdm
+
+    with tqdm(total=1.0, desc="cage stress", disable=not progress_bar, leave=False,
+              bar_format="{l_bar}{bar}| {n:.0%} [{elapsed}<{remaining}]") as bar:
+        def progress(fraction):
+            bar.n = fraction
+            bar.refresh()
+
+        stress = cage_stress(res, body, progress=progress)
     if out is not None:
         write_stress(stress, body, out)
         _merge_summary(out / "summary.json", stress.summary)
