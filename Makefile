@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed
 CASE   ?= geometry/6208-crown-improved.toml
 DEMO   := results/demo
 
-.PHONY: install demo test bench mesh-study ccx-crosscheck clean-results
+.PHONY: install demo test bench mesh-study study ccx-crosscheck clean-results
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -35,6 +35,10 @@ bench: $(STAMP)
 
 mesh-study: $(STAMP)
 	$(BIN)/python benchmarks/mesh_study.py
+
+# design-of-experiments study of the 6208 cage on a local Dask cluster (8 points, ~4 min)
+study: $(STAMP)
+	$(BIN)/cagebench study geometry/6208-doe.toml --out results/doe
 
 # independent-solver check against CalculiX (needs ccx: apt-get install calculix-ccx)
 ccx-crosscheck: $(STAMP)

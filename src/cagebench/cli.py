@@ -24,7 +24,8 @@ from .config import ConfigError, load_case
 from .config.reader import range_text
 
 # stage modules that contribute commands: each has add_commands(subparsers, common)
-COMMAND_MODULES = ("cagebench.mesh.cli", "cagebench.flexbody.cli", "cagebench.dynamics.cli")
+COMMAND_MODULES = ("cagebench.mesh.cli", "cagebench.flexbody.cli", "cagebench.dynamics.cli",
+                   "cagebench.studies.cli")
 
 
 class FlagError(Exception):

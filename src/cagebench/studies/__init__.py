@@ -1,0 +1,12 @@
+"""Design-of-experiments studies over cage and operating parameters, on Dask.
+
+    from cagebench.studies import load_study, run_study
+    table = run_study(load_study("geometry/6208-doe.toml"), "results/doe")
+
+See docs/studies.md.
+"""
+from .design import Study, check_points, design_points, load_study, overrides, point_id
+from .runner import main_effects_plot, run_study
+
+__all__ = ["Study", "load_study", "design_points", "check_points", "overrides", "point_id",
+           "run_study", "main_effects_plot"]

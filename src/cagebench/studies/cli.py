@@ -1,0 +1,53 @@
+"""`cagebench study STUDY --out DIR`: a design-of-experiments study on Dask."""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from cagebench.cli import number, output_dir
+
+
+def add_commands(subparsers, common):
+    p = subparsers.add_parser(
+        "study", help="design-of-experiments study of cage and operating parameters (Dask)",
+        description="Run every point of the STUDY file (a case and the config keys to vary: "
+                    "full factorial or latin hypercube) with the flexible cage and its stress, "
+                    "on a local Dask cluster of worker processes or on --scheduler. Writes "
+                    "DIR/results.csv and results.parquet (one row per point), DIR/points/<id>/ "
+                    "(run.h5, stress.*), DIR/main_effects.png. Rerunning resumes: finished "
+                    "points are kept. Schema: docs/studies.md.")
+    p.add_argument("study", metavar="STUDY", help="study file (TOML), e.g. geometry/6208-doe.toml")
+    p.add_argument("--out", metavar="DIR", required=True, help="output directory")
+    p.add_argument("--workers", metavar="N", type=number("--workers", lo=1, hi=64, integer=True),
+                   default=2, help="local worker processes (default 2; ignored with --scheduler)")
+    p.add_argument("--scheduler", metavar="ADDRESS", default=None,
+                   help="a running Dask scheduler, e.g. tcp://10.0.0.5:8786 (default: local cluster)")
+    p.add_argument("--check", action="store_true", help="validate every point and stop")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=run_study_command)
+
+
+def run_study_command(_case, args) -> int:
+    from .design import check_points, load_study
+    from .runner import main_effects_plot, run_study
+
+    study = load_study(args.study)
+    if args.check:
+        check_points(study)
+        print(f"OK {study.name}: {len(study.points)} points of {study.case_path.name} "
+              f"({study.design}, {', '.join(study.keys)})")
+        return 0
+    out = output_dir("--out", args.out)
+    table = run_study(study, out, scheduler=args.scheduler, workers=args.workers,
+                      progress=not args.no_progress)
+    main_effects_plot(study, table, out / "main_effects.png")
+    failed = [r for r in table if r.get("status") != "done"]
+    best = min((r for r in table if r.get("status") == "done"),
+               key=lambda r: r["von_mises_max_mpa"], default=None)
+    print(json.dumps(dict(points=len(table), failed=len(failed), lowest_stress=best), indent=1,
+                     default=float))
+    print(f"wrote {out / 'results.csv'}, results.parquet, main_effects.png")
+    for r in failed:
+        print(f"cagebench study: point {r['id']} failed: {r.get('error')}", file=sys.stderr)
+    return 1 if failed else 0

@@ -1,0 +1,181 @@
+"""Design-of-experiments studies: the study file and its points.
+
+A study file (TOML) names a case and the parameters to vary, as config keys:
+
+    [study]
+    name = "6208-structure"
+    case = "6208-crown-improved.toml"     # relative to the study file
+    design = "full-factorial"             # or "latin-hypercube"
+    t_end_s = 0.03                        # simulated time per point
+    samples = 12                          # latin-hypercube only
+    seed = 1                              # latin-hypercube only
+    render = false                        # stress.png per point
+
+    [parameters]                          # full factorial: lists of levels
+    "cage.pocket_clearance_mm" = [0.23, 0.30]
+    "operating.inner_speed_rpm" = [18000, 26000]
+    # latin hypercube: ranges, "cage.claw_length_mm" = { min = 2.0, max = 2.6 }
+
+Every point is a list of ``--set`` overrides of the case; ``check_points`` validates
+them all (config, crown geometry, operating point) before any heavy work.
+"""
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python < 3.11
+    import tomli as tomllib
+
+from cagebench.config import ConfigError
+
+DESIGNS = ("full-factorial", "latin-hypercube")
+MAX_POINTS = 10_000
+
+
+@dataclass(frozen=True)
+class Study:
+    name: str
+    source: str
+    case_path: Path
+    design: str
+    parameters: dict                    # key -> list of levels, or (min, max)
+    t_end: float
+    samples: int = 0
+    seed: int = 1
+    render: bool = False
+    points: list = field(default_factory=list)   # [{key: value}, ...]
+
+    @property
+    def keys(self) -> list[str]:
+        return list(self.parameters)
+
+
+def load_study(path) -> Study:
+    """Read and validate a study file (ConfigError naming the key otherwise)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError("STUDY", str(path), "an existing TOML study file")
+    try:
+        raw = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as e:
+        raise ConfigError("STUDY", str(path), f"a readable TOML study file ({e})") from None
+    unknown = sorted(set(raw) - {"study", "parameters"})
+    if unknown:
+        raise ConfigError(unknown[0], "[...]", "a section among study, parameters")
+    head = dict(raw.get("study", {}))
+    allowed = {"name", "case", "design", "t_end_s", "samples", "seed", "render", "description"}
+    extra = sorted(set(head) - allowed)
+    if extra:
+        raise ConfigError(f"study.{extra[0]}", head[extra[0]], "a key among " + ", ".join(sorted(allowed)))
+    if "case" not in head:
+        raise ConfigError("study.case", "<missing>", "the case file the study varies")
+    case_path = (path.parent / str(head["case"])).resolve()
+    if not case_path.is_file():
+        raise ConfigError("study.case", head["case"], f"an existing case file (looked for {case_path})")
+    design = head.get("design", "full-factorial")
+    if design not in DESIGNS:
+        raise ConfigError("study.design", design, "one of " + ", ".join(DESIGNS))
+    t_end = _number("study.t_end_s", head.get("t_end_s", 0.03), 0.0, 10.0, lo_open=True)
+    samples = int(_number("study.samples", head.get("samples", 0 if design == "full-factorial" else 8),
+                          0, MAX_POINTS, integer=True))
+    seed = int(_number("study.seed", head.get("seed", 1), 0, 2**31, integer=True))
+    render = head.get("render", False)
+    if not isinstance(render, bool):
+        raise ConfigError("study.render", render, "true or false")
+    parameters = _parameters(raw.get("parameters", {}), design)
+    points = design_points(parameters, design, samples, seed)
+    return Study(str(head.get("name", path.stem)), str(path), case_path, design, parameters, t_end,
+                 samples, seed, render, points)
+
+
+def _number(key, value, lo, hi, lo_open=False, integer=False):
+    ok = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+    if integer:
+        ok = ok and float(value).is_integer()
+    if not ok or value < lo or value > hi or (lo_open and value == lo):
+        kind = "an integer" if integer else "a number"
+        raise ConfigError(key, value, f"{kind} in {'(' if lo_open else '['}{lo}, {hi}]")
+    return value
+
+
+def _parameters(table: dict, design: str) -> dict:
+    if not table:
+        raise ConfigError("parameters", "<empty>", "at least one config key to vary")
+    out = {}
+    for key, spec in table.items():
+        if "." not in key:
+            raise ConfigError(f"parameters.{key}", spec, "a config key SECTION.KEY, e.g. cage.claw_length_mm")
+        if design == "full-factorial":
+            if not isinstance(spec, list) or not spec:
+                raise ConfigError(f"parameters.{key}", spec, "a non-empty list of levels")
+            out[key] = list(spec)
+        else:
+            if not (isinstance(spec, dict) and set(spec) == {"min", "max"}):
+                raise ConfigError(f"parameters.{key}", spec, "a range { min = ..., max = ... }")
+            lo, hi = (_number(f"parameters.{key}.{k}", spec[k], -1e12, 1e12) for k in ("min", "max"))
+            if not lo < hi:
+                raise ConfigError(f"parameters.{key}", spec, "min < max")
+            out[key] = (float(lo), float(hi))
+    return out
+
+
+def design_points(parameters: dict, design: str, samples: int, seed: int) -> list[dict]:
+    """The points of the design, each {key: value}."""
+    keys = list(parameters)
+    if design == "full-factorial":
+        n = math.prod(len(v) for v in parameters.values())
+        if n > MAX_POINTS:
+            raise ConfigError("parameters", f"{n} points", f"at most {MAX_POINTS} points")
+        return [dict(zip(keys, combo)) for combo in itertools.product(*parameters.values())]
+    if samples < 1:
+        raise ConfigError("study.samples", samples, "at least 1 (latin-hypercube)")
+    from scipy.stats import qmc
+
+    unit = qmc.LatinHypercube(d=len(keys), seed=seed).random(samples)
+    lo = [parameters[k][0] for k in keys]
+    hi = [parameters[k][1] for k in keys]
+    scaled = qmc.scale(unit, lo, hi)
+    return [{k: round(float(v), 9) for k, v in zip(keys, row)} for row in scaled]
+
+
+def overrides(point: dict) -> list[str]:
+    """The ``--set`` strings of a point (TOML values: numbers, strings, arrays)."""
+    return [f"{k}={json.dumps(v)}" for k, v in point.items()]
+
+
+def point_id(point: dict) -> str:
+    """Stable short id of a point: its parameter values."""
+    text = json.dumps(point, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:12]
+
+
+def check_points(study: Study):
+    """Every point as a validated Case (config, crown geometry, operating point), or the
+    ConfigError of the first bad one, naming the point."""
+    from cagebench.config import load_case
+    from cagebench.config.operating import check_operating
+    from cagebench.mesh.feasibility import check_crown
+
+    cases = []
+    for i, point in enumerate(study.points):
+        try:
+            case = load_case(study.case_path, overrides(point))
+            if case.cage.type != "crown":
+                raise ConfigError("cage.type", case.cage.type, "crown (the flexible cage)")
+            check_crown(case)
+            check_operating(case)
+        except ConfigError as e:
+            raise ConfigError(f"point {i + 1} ({_short(point)}): {e.key}", e.value, e.allowed) from None
+        cases.append(case)
+    return cases
+
+
+def _short(point: dict) -> str:
+    return ", ".join(f"{k}={v}" for k, v in point.items())

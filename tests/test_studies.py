@@ -1,0 +1,132 @@
+"""Design-of-experiments studies: designs, bad input, a Dask run, resume.
+
+Outside references: the defining property of a Latin hypercube (each of the n equal
+bins of every parameter holds exactly one point); a direct single run of the same
+point (the study must reproduce it exactly, whatever worker ran it).
+"""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cagebench.config import ConfigError
+from cagebench.studies import design_points, load_study
+
+ROOT = Path(__file__).resolve().parents[1]
+CASE = ROOT / "geometry" / "6208-crown-improved.toml"
+TINY = f"""
+[study]
+name = "tiny"
+case = "{CASE}"
+t_end_s = 0.002
+[parameters]
+"cage.pocket_clearance_mm" = [0.23, 0.30]
+"mesh.size_mm" = [3.0]
+"mesh.refine_size_mm" = [1.5]
+"""
+
+
+def cli(*args, cwd=None):
+    return subprocess.run([sys.executable, "-m", "cagebench.cli", *map(str, args)], cwd=cwd,
+                          capture_output=True, text=True, env={**os.environ, "PYTHONWARNINGS": "ignore"})
+
+
+def test_full_factorial_and_latin_hypercube():
+    pts = design_points({"a": [1, 2, 3], "b": [10, 20]}, "full-factorial", 0, 1)
+    assert len(pts) == 6 and {(p["a"], p["b"]) for p in pts} == {(a, b) for a in (1, 2, 3) for b in (10, 20)}
+    n = 16
+    pts = design_points({"x": (2.0, 2.6), "y": (0.2, 0.3)}, "latin-hypercube", n, 7)
+    for k, (lo, hi) in (("x", (2.0, 2.6)), ("y", (0.2, 0.3))):
+        v = np.array([p[k] for p in pts])
+        bins = np.floor((v - lo) / (hi - lo) * n).astype(int)
+        assert sorted(bins) == list(range(n))                   # one point per stratum
+    assert design_points({"x": (0.0, 1.0)}, "latin-hypercube", 5, 7) == \
+        design_points({"x": (0.0, 1.0)}, "latin-hypercube", 5, 7)          # reproducible
+
+
+@pytest.mark.parametrize("body, key", [
+    ('[study]\ncase = "{case}"\ndesign = "random"\n[parameters]\n"cage.claw_length_mm" = [2.3]', "study.design"),
+    ('[study]\ncase = "{case}"\n[parameters]\n', "parameters"),
+    ('[study]\ncase = "nope.toml"\n[parameters]\n"cage.claw_length_mm" = [2.3]', "study.case"),
+    ('[study]\ncase = "{case}"\ncolour = 1\n[parameters]\n"cage.claw_length_mm" = [2.3]', "study.colour"),
+    ('[study]\ncase = "{case}"\n[parameters]\n"cage.claw_length_mm" = 2.3', "parameters.cage.claw_length_mm"),
+    ('[study]\ncase = "{case}"\ndesign = "latin-hypercube"\nsamples = 4\n[parameters]\n'
+     '"cage.claw_length_mm" = {{ min = 2.6, max = 2.0 }}', "parameters.cage.claw_length_mm"),
+    ('[study]\ncase = "{case}"\nt_end_s = -1\n[parameters]\n"cage.claw_length_mm" = [2.3]', "study.t_end_s"),
+    # a level the case rejects: named with its point, before any work
+    ('[study]\ncase = "{case}"\n[parameters]\n"cage.pocket_clearance_mm" = [0.23, -0.1]',
+     "point 2 (cage.pocket_clearance_mm=-0.1): cage.pocket_clearance_mm"),
+    ('[study]\ncase = "{case}"\n[parameters]\n"cage.no_such_key" = [1]', "cage.no_such_key"),
+])
+def test_bad_study_is_one_line_and_exit_2(tmp_path, body, key):
+    f = tmp_path / "s.toml"
+    f.write_text(body.format(case=CASE))
+    r = cli("study", f, "--out", tmp_path / "out")
+    lines = [x for x in r.stderr.splitlines() if x.strip()]
+    assert r.returncode == 2 and len(lines) == 1 and "Traceback" not in r.stderr, r.stderr
+    assert key in lines[0]
+    assert not (tmp_path / "out").exists()
+
+
+def test_study_runs_on_dask_and_resumes(tmp_path):
+    f = tmp_path / "tiny.toml"
+    f.write_text(TINY)
+    out = tmp_path / "out"
+    r = cli("study", f, "--out", out, "--no-progress")
+    assert r.returncode == 0, r.stderr
+    rows = [json.loads(p.read_text()) for p in sorted((out / "points").glob("*/result.json"))]
+    assert len(rows) == 2 and all(x["status"] == "done" for x in rows)
+    for name in ("results.csv", "results.parquet", "main_effects.png", "study.json"):
+        assert (out / name).is_file(), name
+    assert len(list((out / "flexbodies").glob("*/flexbody.h5"))) == 2     # one per geometry
+    import pyarrow.parquet as pq
+
+    t = pq.read_table(out / "results.parquet").to_pylist()
+    assert [x["cage.pocket_clearance_mm"] for x in t] == [0.23, 0.30]      # design order
+    # the larger clearance thins the walls (docs/geometry.md): more stress (seed 002)
+    assert t[1]["von_mises_max_mpa"] > t[0]["von_mises_max_mpa"]
+    # resume: nothing recomputed; then a lost point is recomputed alone
+    stamps = {p: p.stat().st_mtime_ns for p in (out / "points").glob("*/result.json")}
+    assert cli("study", f, "--out", out, "--no-progress").returncode == 0
+    assert {p: p.stat().st_mtime_ns for p in stamps} == stamps
+    lost, kept = sorted(stamps)
+    lost.unlink()
+    assert cli("study", f, "--out", out, "--no-progress").returncode == 0
+    assert lost.is_file() and kept.stat().st_mtime_ns == stamps[kept]
+    again = json.loads(lost.read_text())
+    before = next(x for x in rows if x["id"] == lost.parent.name)
+    assert again["von_mises_max_mpa"] == before["von_mises_max_mpa"]       # deterministic
+
+
+def test_study_point_equals_a_direct_run(tmp_path):
+    """The study's row of a point is what `simulate` gives for the same --set values."""
+    from cagebench.config import load_case
+    from cagebench.stress import simulate_with_stress
+    from cagebench.studies import overrides
+    from cagebench.studies.runner import build_body, run_point
+
+    study_file = tmp_path / "tiny.toml"
+    study_file.write_text(TINY)
+    study = load_study(study_file)
+    point = study.points[1]
+    sets = overrides(point)
+    h5 = build_body(str(CASE), sets, str(tmp_path / "flexbodies" / "g"))
+    row = run_point(str(CASE), sets, point, str(tmp_path / "p"), h5, study.t_end, False)
+    _, stress = simulate_with_stress(load_case(CASE, sets), None, t_end=study.t_end,
+                                     flexbody=h5, progress_bar=False)
+    assert row["status"] == "done"
+    assert row["von_mises_max_mpa"] == stress.summary["von_mises_max_mpa"]
+
+
+def test_load_study_rejects_too_many_points(tmp_path):
+    f = tmp_path / "big.toml"
+    levels = list(range(101))
+    f.write_text(f'[study]\ncase = "{CASE}"\n[parameters]\n"a.b" = {levels}\n"c.d" = {levels}\n')
+    with pytest.raises(ConfigError, match="at most"):
+        load_study(f)
