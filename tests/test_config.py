@@ -134,3 +134,24 @@ def test_cli_rejects_bad_value_with_exit_2_and_one_line(override):
     assert "Traceback" not in r.stderr
     lines = [l for l in r.stderr.splitlines() if l.strip()]
     assert len(lines) == 1 and override.split("=")[0] in lines[0]
+
+
+def test_case_extends_another(tmp_path):
+    """A variant file: the base case, table by table and key by key overridden."""
+    from cagebench.config import load_case
+
+    base = load_case(ROOT / "geometry" / "6208-crown-improved.toml")
+    var = load_case(ROOT / "geometry" / "6208-speed-change.toml")
+    assert var.name == "6208-speed-change" and var.simulation.t_end == 0.5
+    assert (var.bearing, var.cage, var.materials, var.lubricant) == \
+        (base.bearing, base.cage, base.materials, base.lubricant)
+    assert var.operating.axial_load == base.operating.axial_load          # kept key by key
+    assert var.operating.inner_speed != base.operating.inner_speed
+    a, b = tmp_path / "a.toml", tmp_path / "b.toml"
+    a.write_text('[case]\nextends = "b.toml"\n')
+    b.write_text('[case]\nextends = "a.toml"\n')
+    with pytest.raises(ConfigError, match="case.extends.*cycle"):
+        load_case(a)
+    a.write_text('[case]\nextends = "missing.toml"\n')
+    with pytest.raises(ConfigError, match="case.extends"):
+        load_case(a)

@@ -109,17 +109,40 @@ def parse_case(raw: dict, source: str = "") -> Case:
 
 
 def load_case(path, overrides=()) -> Case:
-    """Read a TOML case file, apply `--set` overrides, validate, return the typed Case."""
+    """Read a TOML case file, apply `--set` overrides, validate, return the typed Case.
+
+    ``[case] extends = "other.toml"`` (relative to the file) starts from that case and
+    overrides it table by table, key by key (a variant is a few lines, not a copy)."""
     path = Path(path)
+    raw = _read_raw(path, "CONFIG", ())
+    return parse_case(apply_overrides(raw, overrides), str(path))
+
+
+def _read_raw(path: Path, key: str, chain) -> dict:
     if not path.is_file():
-        raise ConfigError("CONFIG", str(path), "an existing TOML file")
+        raise ConfigError(key, str(path), "an existing TOML file")
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as e:
         why = e.strerror if isinstance(e, OSError) else f"not UTF-8 text: {e.reason} at byte {e.start}"
-        raise ConfigError("CONFIG", str(path), f"a readable TOML file ({why})") from None
+        raise ConfigError(key, str(path), f"a readable TOML file ({why})") from None
     try:
         raw = tomllib.loads(text)
     except tomllib.TOMLDecodeError as e:
-        raise ConfigError("CONFIG", str(path), f"valid TOML ({e})") from None
-    return parse_case(apply_overrides(raw, overrides), str(path))
+        raise ConfigError(key, str(path), f"valid TOML ({e})") from None
+    base = raw.get("case", {}).pop("extends", None) if isinstance(raw.get("case"), dict) else None
+    if base is None:
+        return raw
+    if not isinstance(base, str):
+        raise ConfigError("case.extends", base, "the file name of the case this one varies")
+    base_path = (path.parent / base).resolve()
+    if base_path in chain or base_path == path.resolve():
+        raise ConfigError("case.extends", base, "a case that does not extend this one (a cycle)")
+    return _merge(_read_raw(base_path, "case.extends", (*chain, path.resolve())), raw)
+
+
+def _merge(base: dict, over: dict) -> dict:
+    out = copy.deepcopy(base)
+    for k, v in over.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
