@@ -195,7 +195,8 @@ def test_flexible_run_writes_the_cage_stress(cage, tmp_path):
     for k in ("von_mises_max_mpa", "von_mises_max_time_s", "von_mises_max_region",
               "equivalent_strain_max_percent", "claw_deformation_max_um"):
         assert k in s
-    for f in ("run.h5", "stress.h5", "stress.json", "stress_envelope.vtu", "stress.png"):
+    for f in ("run.h5", "stress.h5", "stress.json", "stress_envelope.vtu", "stress.png",
+              "stress_history.png"):
         assert (tmp_path / f).is_file(), f
     # the stress never falls below the centrifugal part alone, and stays physical
     assert 25 < s["von_mises_max_mpa"] < 200

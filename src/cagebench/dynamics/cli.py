@@ -19,7 +19,8 @@ def add_commands(subparsers, common):
                     "(built from the mesh, or --flexbody) unless --rigid-cage; then the run "
                     "also writes the cage stress: stress.json (maximum von Mises stress, "
                     "where and when, strain, claw deformation), stress.h5, "
-                    "stress_envelope.vtu, stress.png. Schema: docs/dynamics.md, docs/stress.md.")
+                    "stress_envelope.vtu, stress.png, stress_history.png. Schema: docs/dynamics.md, "
+                    "docs/stress.md.")
     common(p)
     p.add_argument("--rigid-cage", action="store_true",
                    help="treat the cage as a rigid body (no stress; any cage type)")

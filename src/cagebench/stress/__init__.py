@@ -174,6 +174,44 @@ def render_envelope(stress: CageStress, body, path, window_size=(1400, 1000)) ->
     return save_screenshot(p, path)
 
 
+def plot_history(stress: CageStress, res, path) -> Path:
+    """PNG: surface maximum of von Mises, claw deformation and the speeds over the run."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from cagebench.atomic import atomic_path
+    from cagebench.dynamics import rhs as R
+    from cagebench.dynamics.state import cage_offset
+
+    t_ms = 1e3 * stress.t
+    rpm = 60 / (2 * np.pi)
+    c0 = cage_offset(res.model.n_balls, res.model.n_rows)
+    fig, ax = plt.subplots(3, 1, figsize=(8, 7), sharex=True)
+    ax[0].plot(t_ms, stress.von_mises_max_t / 1e6, lw=0.6)
+    ax[0].axvline(1e3 * stress.summary["window_start_s"], color="grey", ls="--", lw=0.8)
+    ax[0].set_ylabel("von Mises max [MPa]")
+    ax[1].plot(t_ms, 1e6 * stress.claw_radial_max_t, lw=0.6, color="C1")
+    ax[1].set_ylabel("claw deformation [µm]")
+    ax[2].plot(t_ms, rpm * res.d(R.DG_SPEED_INNER), label="inner ring")
+    ax[2].plot(t_ms, rpm * res.Y[:, c0 + 9], label="cage", lw=0.8)
+    ax[2].set_ylabel("speed [r/min]")
+    ax[2].set_xlabel("time [ms]")
+    ax[2].legend(loc="best")
+    for a in ax:
+        a.grid(alpha=0.3)
+    s = stress.summary
+    ax[0].set_title(f"max {s['von_mises_max_mpa']:.1f} MPa ({s['von_mises_max_region']}) after "
+                    f"{1e3 * s['window_start_s']:.0f} ms (dashed: start of the analysis window)",
+                    fontsize=9)
+    fig.tight_layout()
+    with atomic_path(Path(path)) as tmp:
+        fig.savefig(tmp, dpi=110, format="png")
+    plt.close(fig)
+    return Path(path)
+
+
 def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress_bar=True,
                          render=True, mesh_dir=None):
     """Flexible-cage bearing run and its cage stress (the main job of the workbench).
@@ -182,7 +220,8 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
     mesh (mesher cache, or ``mesh_dir``) into DIR/flexbody/. The body is scaled to the
     operating temperature (E(T), PHYSICS §8) and given the modal damping ratio
     ``simulation.modal_damping``. Writes DIR/run.h5, summary.json (with
-    ``cage_strength``), stress.h5, stress.json, stress_envelope.vtu and stress.png.
+    ``cage_strength``), stress.h5, stress.json, stress_envelope.vtu, and with ``render``
+    stress.png and stress_history.png.
     Returns (Results, CageStress).
     """
     from cagebench.dynamics.run import simulate
@@ -222,6 +261,7 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
         _merge_summary(out / "summary.json", stress.summary)
         if render:
             render_envelope(stress, body, out / "stress.png")
+            plot_history(stress, res, out / "stress_history.png")
     res.summary["cage_strength"] = stress.summary
     return res, stress
 
