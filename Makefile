@@ -38,7 +38,7 @@ mesh-study: $(STAMP)
 
 # design-of-experiments study of the 6208 cage on a local Dask cluster (8 points, ~4 min)
 study: $(STAMP)
-	$(BIN)/cagebench study geometry/6208-doe.toml --out results/doe
+	$(BIN)/cagebench study geometry/studies/6208-doe.toml --out results/doe
 
 # independent-solver check against CalculiX (needs ccx: apt-get install calculix-ccx)
 ccx-crosscheck: $(STAMP)

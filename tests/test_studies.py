@@ -130,3 +130,9 @@ def test_load_study_rejects_too_many_points(tmp_path):
     f.write_text(f'[study]\ncase = "{CASE}"\n[parameters]\n"a.b" = {levels}\n"c.d" = {levels}\n')
     with pytest.raises(ConfigError, match="at most"):
         load_study(f)
+
+
+def test_shipped_study_is_valid():
+    r = cli("study", ROOT / "geometry" / "studies" / "6208-doe.toml", "--out", "unused", "--check")
+    assert r.returncode == 0, r.stderr
+    assert "8 points" in r.stdout

@@ -1,7 +1,7 @@
 """Design-of-experiments studies over cage and operating parameters, on Dask.
 
     from cagebench.studies import load_study, run_study
-    table = run_study(load_study("geometry/6208-doe.toml"), "results/doe")
+    table = run_study(load_study("geometry/studies/6208-doe.toml"), "results/doe")
 
 See docs/studies.md.
 """

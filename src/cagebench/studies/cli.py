@@ -16,7 +16,7 @@ def add_commands(subparsers, common):
                     "DIR/results.csv and results.parquet (one row per point), DIR/points/<id>/ "
                     "(run.h5, stress.*), DIR/main_effects.png. Rerunning resumes: finished "
                     "points are kept. Schema: docs/studies.md.")
-    p.add_argument("study", metavar="STUDY", help="study file (TOML), e.g. geometry/6208-doe.toml")
+    p.add_argument("study", metavar="STUDY", help="study file (TOML), e.g. geometry/studies/6208-doe.toml")
     p.add_argument("--out", metavar="DIR", required=True, help="output directory")
     p.add_argument("--workers", metavar="N", type=number("--workers", lo=1, hi=64, integer=True),
                    default=2, help="local worker processes (default 2; ignored with --scheduler)")

@@ -1,6 +1,6 @@
 """Run a study on Dask: one flexible body per cage geometry, one bearing run per point.
 
-    table = run_study(load_study("geometry/6208-doe.toml"), "results/doe")
+    table = run_study(load_study("geometry/studies/6208-doe.toml"), "results/doe")
 
 Points sharing a geometry (same mesh content hash) share one flexbody.h5, built once as
 a Dask task the points' runs depend on. By default a LocalCluster of worker *processes*
