@@ -94,8 +94,14 @@ def test_pocket_flexibility_is_the_full_models(cage, ccx_reference):
 def test_ball_pressed_into_a_pocket_settles_at_the_static_equilibrium(cage):
     """A ball held 20 µm beyond the pocket gap (plus small axial/radial offsets): the
     settled pocket force and translation equal the static solution of a sphere
-    translated by the full-model pocket flexibility."""
-    case, _, body = cage
+    translated by the full-model pocket flexibility, and the recovered stress (retained
+    coordinates from the run, quasi-static ones from the recorded force) equals the full
+    FE model's inertia-relieved static stress under that force."""
+    from cagebench.dynamics.flexcage import octant_patch_loads
+    from cagebench.stress import cage_stress
+
+    case, model_fe, body0 = cage
+    body = body0
     body, model, y0 = _frozen(case, body)
     p = model.p
     rp, g, Kc, Kn = p[P_R_POCKET], p[P_GAP], p[P_KC], p[P_KN]
@@ -125,6 +131,22 @@ def test_ball_pressed_into_a_pocket_settles_at_the_static_equilibrium(cage):
     assert F_dyn == pytest.approx(F, rel=1e-4)                # measured 4e-6
     assert dg[k + R.DG_POCKET_WALL] == pytest.approx(u @ (d - u) / np.linalg.norm(d - u), rel=2e-3)
     assert 1.0 < F < 20.0                                   # a real, non-trivial contact
+    # stress: reduced recovery of the settled state vs the full FE model under the same load
+    base = R.DG_GLOBAL
+    f_local = dg[base + R.DG_POCKET_FLOCAL:base + R.DG_POCKET_FLOCAL + 3]
+    sides = dg[base + R.DG_POCKET_SIDES:base + R.DG_POCKET_SIDES + 3]
+    loads = np.zeros((Z, 6))
+    loads[0] = octant_patch_loads(f_local, sides)
+
+    class Run:
+        t = np.array([0.0])
+        Y = y[None, :]
+        diag = dg[None, :]
+
+    Run.model = model
+    reduced = cage_stress(Run, body).summary["von_mises_max_mpa"]
+    full = compare(model_fe, body0, omega=0.0, loads=loads)["full_von_mises_max_mpa"]
+    assert reduced == pytest.approx(full, rel=1e-6)                 # measured 8e-9
 
 
 def test_modal_block_jacobian_is_the_rotating_frame_system(cage):
