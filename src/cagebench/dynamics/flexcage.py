@@ -144,7 +144,8 @@ def solve_pocket_forces(delta, C, g, Kc, Kn, F):
     df = np.empty(Z)
     r = np.empty(Z)
     for j in range(Z):
-        F[j], _ = _law(delta[j], g, Kc, Kn)          # rigid-wall force: the start
+        f0, k0 = _law(delta[j], g, Kc, Kn)           # rigid-wall force and stiffness,
+        F[j] = f0 / (1.0 + k0 * C[j, j])              # softened by the pocket's own spring
     J = np.empty((Z, Z))
     for it in range(NEWTON_ITERATIONS):
         big = 1e-3
