@@ -229,3 +229,20 @@ def test_flexible_run_writes_the_cage_stress(cage, tmp_path):
     assert stress.envelope.max() == pytest.approx(stress.von_mises_max_t[w].max(), rel=1e-12)
     assert s["von_mises_max_mpa_whole_run"] >= s["von_mises_max_mpa"]
     assert res.per_ball(R.DG_POCKET_FN).max() < 500.0      # no runaway (rigid cage: ~100 N)
+
+
+def test_failed_run_keeps_its_partial_stress(cage, tmp_path):
+    """A run that stops early (here: its step budget) raises with the time reached and
+    still writes the stress of what was integrated."""
+    from cagebench.dynamics.run import SimulationError
+    from cagebench.stress import simulate_with_stress
+
+    _, _, body = cage
+    case = load_case(IMPROVED, COARSE + ["simulation.max_steps=150"])
+    with pytest.raises(SimulationError) as err:
+        simulate_with_stress(case, tmp_path, t_end=0.002, flexbody=body, progress_bar=False,
+                             render=False)
+    assert 0 < err.value.t_reached < 0.002 and "max_steps" in str(err.value)
+    s = json.loads((tmp_path / "stress.json").read_text())
+    assert s["partial"] is True and s["t_reached_s"] == err.value.t_reached
+    assert (tmp_path / "run.h5").is_file() and s["von_mises_max_mpa"] > 0

@@ -32,8 +32,9 @@ INTERRUPTED = -2
 class SimulationError(RuntimeError):
     """A step could not be taken; `t_reached` is the simulated time reached."""
 
-    def __init__(self, what: str, t_reached: float, out_dir=None):
+    def __init__(self, what: str, t_reached: float, out_dir=None, results=None):
         self.what, self.t_reached, self.out_dir = what, t_reached, out_dir
+        self.results = results            # the partial Results, up to t_reached
         where = f"; partial results in {out_dir}" if out_dir else ""
         super().__init__(f"dynamics failed: {what} at t = {t_reached:.9g} s{where}")
 
@@ -444,5 +445,5 @@ def simulate(case, out_dir=None, t_end=None, rigid_cage=True, progress_bar=True,
         what = stats["status"]
         if status == -1:
             what = f"max_steps = {sim.max_steps} reached"
-        raise SimulationError(what, stats["t_reached"], out_dir)
+        raise SimulationError(what, stats["t_reached"], out_dir, results=res)
     return res

@@ -245,8 +245,16 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
         body = flexbody_at_temperature(body, mat, T)
     zeta = case.simulation.modal_damping                     # ζ of the cage modes (config)
     body = dataclasses.replace(body, damping_ratio=np.full(body.n_coordinates, zeta))
-    res = simulate(case, out, t_end=t_end, rigid_cage=False, flexbody=body,
-                   progress_bar=progress_bar)
+    from cagebench.dynamics.run import SimulationError
+
+    failure = None
+    try:
+        res = simulate(case, out, t_end=t_end, rigid_cage=False, flexbody=body,
+                       progress_bar=progress_bar)
+    except SimulationError as e:            # keep what was computed: stress up to t_reached
+        if e.results is None or len(e.results.t) < 2:
+            raise
+        failure, res = e, e.results
     from tqdm import tqdm
 
     with tqdm(total=1.0, desc="cage stress", disable=not progress_bar, leave=False,
@@ -256,12 +264,17 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
             bar.refresh()
 
         stress = cage_stress(res, body, progress=progress)
+    if failure is not None:
+        stress.summary.update(partial=True, t_reached_s=failure.t_reached,
+                              failure=failure.what)
     if out is not None:
         write_stress(stress, body, out)
         _merge_summary(out / "summary.json", stress.summary)
         if render:
             render_envelope(stress, body, out / "stress.png")
             plot_history(stress, res, out / "stress_history.png")
+    if failure is not None:
+        raise failure
     res.summary["cage_strength"] = stress.summary
     return res, stress
 
