@@ -136,3 +136,21 @@ def test_shipped_study_is_valid():
     r = cli("study", ROOT / "geometry" / "studies" / "6208-doe.toml", "--out", "unused", "--check")
     assert r.returncode == 0, r.stderr
     assert "8 points" in r.stdout
+
+
+def test_study_on_a_given_scheduler(tmp_path):
+    """--scheduler: the study runs on a cluster it did not start (here a one-worker
+    LocalCluster standing in for a remote one) and leaves it running."""
+    from dask.distributed import Client, LocalCluster
+
+    from cagebench.studies import run_study
+
+    f = tmp_path / "one.toml"
+    f.write_text(TINY.replace("[0.23, 0.30]", "[0.23]"))
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                      dashboard_address=None) as cluster:
+        rows = run_study(load_study(f), tmp_path / "out", scheduler=cluster.scheduler_address,
+                         progress=False)
+        assert [r["status"] for r in rows] == ["done"]
+        with Client(cluster.scheduler_address) as c:      # still up after the study
+            assert len(c.scheduler_info()["workers"]) == 1
