@@ -41,14 +41,14 @@ NEWTON_TOL = 1e-10        # |F − law(δ − C F)| relative to the largest forc
 
 
 # ---------------------------------------------------------------- parameter block
+BLOCKS = ("lam", "damp", "S", "G", "c", "phi", "res", "rcf")
+
+
 def layout(n: int, Z: int, start: int) -> dict:
-    """Offsets of the flexible block in p for n retained coordinates and Z pockets."""
-    o, out = start, {}
-    for name, size in (("lam", n), ("damp", n), ("S", n * n), ("G", n * n), ("c", n),
-                       ("phi", Z * 6 * n), ("res", 36 * Z * Z), ("rcf", 6 * Z)):
-        out[name] = o
-        o += size
-    out["end"] = o
+    """Offsets of the flexible block in p for n retained coordinates and Z pockets
+    (``offsets`` by name, plus its end)."""
+    out = dict(zip(BLOCKS, (int(o) for o in offsets(n, Z, start))))
+    out["end"] = start + 2 * n + 2 * n * n + n + 6 * Z * n + 36 * Z * Z + 6 * Z
     return out
 
 
@@ -186,7 +186,7 @@ def solve_pocket_forces(delta, C, g, Kc, Kn, F):
 
 @numba.njit(cache=True)
 def offsets(n, Z, start):
-    """The compiled twin of ``layout``: int64 (8) lam, damp, S, G, c, phi, res, rcf."""
+    """Start of each block of BLOCKS in p (int64 (8)): lam, damp, S, G, c, phi, res, rcf."""
     L = np.empty(8, dtype=np.int64)
     sizes = (n, n, n * n, n * n, n, Z * 6 * n, 36 * Z * Z, 6 * Z)
     o = start

@@ -108,7 +108,7 @@ def pocket_positions(y, p, ip, c0, P, V):
 
     Rigid cage: P_j = c + R(beta) R_x(phi) (0, r_p cos th_j, r_p sin th_j),
     V_j = v_c + w x (P_j - c). The flexible cage then moves each wall by its elastic
-    displacement (flexcage.wall_shifts, PHYSICS.md §6).
+    displacement (flexcage.pocket_translations, PHYSICS.md §6).
     """
     Z = ip[IP_Z]
     rp = p[P_R_POCKET]
