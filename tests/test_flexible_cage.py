@@ -218,8 +218,16 @@ def test_flexible_run_writes_the_cage_stress(cage, tmp_path):
               "equivalent_strain_max_percent", "claw_deformation_max_um"):
         assert k in s
     for f in ("run.h5", "stress.h5", "stress.json", "stress_envelope.vtu", "stress.png",
-              "stress_history.png"):
+              "stress_history.png", "stress_series.xdmf", "stress_series.h5"):
         assert (tmp_path / f).is_file(), f
+    import meshio                                          # the time series ParaView reads
+
+    with meshio.xdmf.TimeSeriesReader(tmp_path / "stress_series.xdmf") as r:
+        r.read_points_cells()
+        frames = [r.read_data(k) for k in range(r.num_steps)]
+    assert 10 <= len(frames) <= 100
+    assert all(f[0] >= s["window_start_s"] - 1e-12 for f in frames)
+    assert max(f[1]["von_mises_mpa"].max() for f in frames) <= s["von_mises_max_mpa"] * (1 + 1e-9)
     # the stress never falls below the centrifugal part alone, and stays physical
     assert 25 < s["von_mises_max_mpa"] < 200
     assert s["equivalent_strain_max_percent"] == pytest.approx(

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -151,6 +152,47 @@ def write_stress(stress: CageStress, body, out_dir) -> dict:
     return {"stress_h5": str(out / "stress.h5"), "envelope_vtu": str(out / "stress_envelope.vtu")}
 
 
+def write_stress_series(res, body, out_dir, n_frames: int = 100) -> Path:
+    """DIR/stress_series.xdmf (+ .h5): von Mises on the mesh at ``n_frames`` samples evenly
+    spread over the analysis window, for ParaView's time controls (MPa, mm, time in s;
+    interior nodes 0: the stress shapes are stored on the surface)."""
+    import shutil
+    import tempfile
+
+    import meshio
+
+    from cagebench.dynamics.metrics import SETTLE_FRACTION
+
+    t = np.asarray(res.t)
+    first = int(np.searchsorted(t, t[0] + SETTLE_FRACTION * (t[-1] - t[0])))
+    frames = np.unique(np.linspace(first, len(t) - 1, min(n_frames, len(t) - first)).astype(int))
+    Q = modal_history(res, body)[:, frames]
+    S = body.stress_shapes.astype(float)
+    sig = (S.reshape(-1, S.shape[2]) @ Q).reshape(S.shape[0], 6, len(frames))
+    xx, yy, zz, xy, yz, zx = (sig[:, c] for c in range(6))
+    vm = np.sqrt(0.5 * ((xx - yy) ** 2 + (yy - zz) ** 2 + (zz - xx) ** 2)
+                 + 3.0 * (xy ** 2 + yz ** 2 + zx ** 2)) / 1e6
+    out = Path(out_dir).resolve()
+    tmp = Path(tempfile.mkdtemp(prefix=".stress_series-", dir=out))
+    cwd = os.getcwd()
+    try:
+        os.chdir(tmp)                 # meshio writes the .h5 into the working directory
+        field_ = np.zeros(len(body.nodes))
+        with meshio.xdmf.TimeSeriesWriter("stress_series.xdmf") as w:
+            w.write_points_cells(1e3 * body.nodes, [("tetra10", body.elements)])
+            for k, i in enumerate(frames):
+                field_[body.surface_nodes] = vm[:, k]
+                w.write_data(float(t[i]), point_data={"von_mises_mpa": field_.copy()})
+        for f in tmp.iterdir():                 # the .h5 first: the .xdmf names it
+            if f.suffix == ".h5":
+                f.replace(out / f.name)
+        (tmp / "stress_series.xdmf").replace(out / "stress_series.xdmf")
+    finally:
+        os.chdir(cwd)
+        shutil.rmtree(tmp, ignore_errors=True)
+    return out / "stress_series.xdmf"
+
+
 def render_envelope(stress: CageStress, body, path, window_size=(1400, 1000)) -> Path:
     """Off-screen PNG of the von Mises envelope (max over time) on the cage surface."""
     import pyvista as pv
@@ -269,6 +311,7 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
                               failure=failure.what)
     if out is not None:
         write_stress(stress, body, out)
+        write_stress_series(res, body, out)
         _merge_summary(out / "summary.json", stress.summary)
         if render:
             render_envelope(stress, body, out / "stress.png")
