@@ -255,7 +255,7 @@ def plot_history(stress: CageStress, res, path) -> Path:
 
 
 def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress_bar=True,
-                         render=True, mesh_dir=None):
+                         render=True, mesh_dir=None, series=None):
     """Flexible-cage bearing run and its cage stress (the main job of the workbench).
 
     ``flexbody``: a FlexBody, a flexbody.h5 path, or None to build it from the case's
@@ -263,7 +263,8 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
     operating temperature (E(T), PHYSICS §8) and given the modal damping ratio
     ``simulation.modal_damping``. Writes DIR/run.h5, summary.json (with
     ``cage_strength``), stress.h5, stress.json, stress_envelope.vtu, and with ``render``
-    stress.png and stress_history.png.
+    stress.png and stress_history.png, with ``series`` (default: as ``render``)
+    stress_series.xdmf/.h5 (~40 MB at the production mesh).
     Returns (Results, CageStress).
     """
     from cagebench.dynamics.run import simulate
@@ -311,7 +312,8 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
                               failure=failure.what)
     if out is not None:
         write_stress(stress, body, out)
-        write_stress_series(res, body, out)
+        if (render if series is None else series):
+            write_stress_series(res, body, out)
         _merge_summary(out / "summary.json", stress.summary)
         if render:
             render_envelope(stress, body, out / "stress.png")
