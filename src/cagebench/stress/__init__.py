@@ -21,6 +21,8 @@ from pathlib import Path
 
 import numpy as np
 
+from cagebench.fe.stress import von_mises
+
 BLOCK_FLOATS = 20_000_000        # per node block: block × 6 × samples float64 (160 MB)
 
 
@@ -77,9 +79,7 @@ def cage_stress(res, body, progress=None) -> CageStress:
     for s in range(0, n_s, block):
         S = body.stress_shapes[s:s + block].astype(float)
         sig = (S.reshape(-1, S.shape[2]) @ Q).reshape(S.shape[0], 6, n_t)     # BLAS
-        xx, yy, zz, xy, yz, zx = (sig[:, c] for c in range(6))
-        vm = np.sqrt(0.5 * ((xx - yy) ** 2 + (yy - zz) ** 2 + (zz - xx) ** 2)
-                     + 3.0 * (xy ** 2 + yz ** 2 + zx ** 2))                  # PHYSICS §7
+        vm = von_mises(sig, axis=1)                                        # PHYSICS §7
         env[s:s + block], when[s:s + block] = vm[:, w0:].max(axis=1), w0 + vm[:, w0:].argmax(axis=1)
         np.maximum(vm_t, vm.max(axis=0), out=vm_t)
         if progress is not None:
@@ -169,9 +169,7 @@ def write_stress_series(res, body, out_dir, n_frames: int = 100) -> Path:
     Q = modal_history(res, body)[:, frames]
     S = body.stress_shapes.astype(float)
     sig = (S.reshape(-1, S.shape[2]) @ Q).reshape(S.shape[0], 6, len(frames))
-    xx, yy, zz, xy, yz, zx = (sig[:, c] for c in range(6))
-    vm = np.sqrt(0.5 * ((xx - yy) ** 2 + (yy - zz) ** 2 + (zz - xx) ** 2)
-                 + 3.0 * (xy ** 2 + yz ** 2 + zx ** 2)) / 1e6
+    vm = von_mises(sig, axis=1) / 1e6
     out = Path(out_dir).resolve()
     tmp = Path(tempfile.mkdtemp(prefix=".stress_series-", dir=out))
     cwd = os.getcwd()
