@@ -254,3 +254,59 @@ def test_failed_run_keeps_its_partial_stress(cage, tmp_path):
     s = json.loads((tmp_path / "stress.json").read_text())
     assert s["partial"] is True and s["t_reached_s"] == err.value.t_reached
     assert (tmp_path / "run.h5").is_file() and s["von_mises_max_mpa"] > 0
+
+
+def test_ball_bouncing_in_a_flexible_pocket_conserves_energy(cage):
+    """Frictionless, undamped, no traction, no land, no gravity, bearing at rest: a ball
+    thrown at its pocket wall bounces off the flexible cage. The total energy — ball and
+    rigid cage kinetic energy, modal energy ½q'ᵀq' + ½qᵀΛq of the integrated coordinates,
+    ball–race Hertz potentials, Hertz potential (2/5)Kn(|d − u_c| − g)^2.5 of the pockets, residual-spring energy
+    ½ F C F — is constant: the coupling of a pocket moving as a translated sphere with its
+    loads on the same patches has a potential (a wall moved along the ball offset has
+    none, and gained energy)."""
+    from cagebench.dynamics.bodies import IP_GUIDANCE, IP_TRACTION, P_IT_CAGE, P_IX_CAGE
+    from cagebench.dynamics.run import simulate
+
+    case, _, body0 = cage
+    case = load_case(IMPROVED, COARSE + ["operating.inner_speed_rpm=0", "operating.radial_load_n=0",
+                                         "operating.axial_load_n=0", "simulation.rtol=1e-9",
+                                         "simulation.atol=1e-10", "simulation.sample_interval_s=2e-6"])
+    body = dataclasses.replace(body0, damping_ratio=np.zeros(body0.n_coordinates))
+    model = build_model(case, flexbody=body)
+    p, ip = model.p, model.ip
+    p[P_MU_BC] = p[P_CBC] = 0.0
+    p[P_GX:P_GX + 3] = 0.0
+    ip[IP_TRACTION], ip[IP_GUIDANCE] = -1, -1
+    y0 = np.zeros(model.size)
+    _centre_balls(model, y0)
+    y0[12 + 5] = 0.3                                   # ball 1 towards +circumferential, 0.3 m/s
+    res = simulate(case, None, t_end=0.0015, model=model, y0=y0, progress_bar=False,
+                   rigid_cage=False, flexbody=body)
+    Y, n, mo, c0 = res.Y, model.n_modes, modal_offset(Z), cage_offset(Z)
+    # balls, inner ring, cage translation and the ball–race Hertz potentials (rhs), + cage spin
+    kin = np.array([R.mechanical_energy(y, p, ip) for y in Y]) \
+        + 0.5 * p[P_IX_CAGE] * Y[:, c0 + 9] ** 2 + 0.5 * p[P_IT_CAGE] * (Y[:, c0 + 10:c0 + 12] ** 2).sum(1)
+    lam = body.eigenvalues[body.retained]
+    modal = 0.5 * (Y[:, mo + n:mo + 2 * n] ** 2).sum(1) + 0.5 * (lam * Y[:, mo:mo + n] ** 2).sum(1)
+    F = res.per_ball(R.DG_POCKET_FN)                                   # (n_t, Z)
+    hertz = (0.4 * F ** (5 / 3) * p[P_KN] ** (-2 / 3)).sum(1)
+    # residual springs along the contact normals (the forces are normal: no friction),
+    # coupled between pockets: ½ Σ_jk F_j w_jᵀ C_res[j, k] w_k F_k
+    C_res = body.residual_pocket_flexibility()
+    f_loc, sides = res.per_ball_vector(R.DG_POCKET_FLOCAL), res.per_ball_vector(R.DG_POCKET_SIDES)
+    sel = {0: (2, 3), 1: (4, 5), 2: (0, 1)}
+    residual = np.zeros(len(Y))
+    for i in np.flatnonzero(F.max(1) > 0):
+        on = np.flatnonzero(F[i] > 0)
+        rows, vec = [], []
+        for j in on:
+            nvec = f_loc[i, j] / np.linalg.norm(f_loc[i, j])
+            rows += [6 * j + (sel[m][0] if sides[i, j, m] > 0 else sel[m][1]) for m in range(3)]
+            vec += list(sides[i, j] * nvec * F[i, j])
+        vec = np.array(vec)
+        residual[i] = 0.5 * vec @ C_res[np.ix_(rows, rows)] @ vec
+    E = kin + modal + hertz + residual
+    assert F[:, 0].max() > 1.0                              # it did hit the wall
+    assert modal.max() > 0.05 * E[0]                        # and the cage took a real share
+    assert residual.max() > 0.05 * E[0] and hertz.max() > 0.02 * E[0]
+    assert np.abs(E / E[0] - 1).max() < 5e-4                 # measured 6e-5
