@@ -205,6 +205,45 @@ def _patch(sign, axis):
 
 
 @numba.njit(cache=True)
+def _octant_translation(y, p, L, n, mo, wc, j, d, sides, idx, uc, duc):
+    """Pocket j's translation u_c and its rate (local frame) in the octant of the ball
+    offset d: component m is σ_m u_p on the patch (σ_m, m), u_p = Φ_p q + ω_c² r_cf."""
+    o_phi, o_rcf = L[5], L[7]
+    for m in range(3):
+        sides[m] = 1.0 if d[m] >= 0.0 else -1.0
+        k = _patch(sides[m], m)
+        idx[m] = k
+        base = o_phi + (j * 6 + k) * n
+        up = wc * wc * p[o_rcf + 6 * j + k]
+        vp = 0.0
+        for i in range(n):
+            up += p[base + i] * y[mo + i]
+            vp += p[base + i] * y[mo + n + i]
+        uc[m] = sides[m] * up
+        duc[m] = sides[m] * vp
+
+
+@numba.njit(cache=True)
+def _residual(p, L, Z, j, pj, k, pk):
+    """C_res between patch pj of pocket j and patch pk of pocket k."""
+    return p[L[6] + (6 * j + pj) * 6 * Z + 6 * k + pk]
+
+
+@numba.njit(cache=True)
+def _normal_coupling(p, L, Z, idx, sides, N, C):
+    """C_jk = (σ_j N_j)ᵀ C_res[octant patches of j, of k] (σ_k N_k): residual flexibility
+    between the contact normals."""
+    for j in range(Z):
+        for k in range(Z):
+            s = 0.0
+            for m in range(3):
+                for l in range(3):
+                    s += (N[j, m] * sides[j, m] * _residual(p, L, Z, j, idx[j, m], k, idx[k, l])
+                          * sides[k, l] * N[k, l])
+            C[j, k] = s
+
+
+@numba.njit(cache=True)
 def pocket_translations(y, p, Z, mo, n, L, P, V, cage_pos, cage_w, a, wc, balls0, g, Kc, Kn,
                         frames, sides, wall):
     """Move each pocket centre P[j] (velocity V[j]) by its elastic translation u_c.
@@ -216,76 +255,59 @@ def pocket_translations(y, p, Z, mo, n, L, P, V, cage_pos, cage_w, a, wc, balls0
     residual flexibility of the contact forces, solved with them (along the normals).
     frames[j]: pocket frame rows; wall[j]: u_c along the contact normal. Returns the
     Newton iterations (−1: not converged)."""
-    o_phi, o_res, o_rcf = L[5], L[6], L[7]
-    six_z = 6 * Z
     N = np.empty((Z, 3))                 # contact normals (local)
-    delta = np.empty(Z)
+    delta = np.empty(Z)                  # |d − u_c| before the residual part
     uc = np.empty((Z, 3))
     duc = np.empty((Z, 3))
     idx = np.empty((Z, 3), dtype=np.int64)
+    d = np.empty(3)
     for j in range(Z):
         pocket_frame(P[j], cage_pos, a, frames[j])
         o = balls0 + 9 * j
-        d = np.empty(3)
         for m in range(3):
             d[m] = ((y[o] - P[j, 0]) * frames[j, m, 0] + (y[o + 1] - P[j, 1]) * frames[j, m, 1]
                     + (y[o + 2] - P[j, 2]) * frames[j, m, 2])
-        for m in range(3):
-            sides[j, m] = 1.0 if d[m] >= 0.0 else -1.0
-            k = _patch(sides[j, m], m)
-            idx[j, m] = k
-            base = o_phi + (j * 6 + k) * n
-            up = wc * wc * p[o_rcf + 6 * j + k]
-            vp = 0.0
-            for i in range(n):
-                up += p[base + i] * y[mo + i]
-                vp += p[base + i] * y[mo + n + i]
-            uc[j, m] = sides[j, m] * up
-            duc[j, m] = sides[j, m] * vp
+        _octant_translation(y, p, L, n, mo, wc, j, d, sides[j], idx[j], uc[j], duc[j])
         e0, e1, e2 = d[0] - uc[j, 0], d[1] - uc[j, 1], d[2] - uc[j, 2]
         delta[j] = math.sqrt(e0 * e0 + e1 * e1 + e2 * e2)
         if delta[j] > 0.0:
             N[j, 0], N[j, 1], N[j, 2] = e0 / delta[j], e1 / delta[j], e2 / delta[j]
         else:
             N[j, 0], N[j, 1], N[j, 2] = 0.0, 0.0, 1.0
-    # residual flexibility: C3_jk[m, l] = σ_jm σ_kl C_res[patch jm, patch kl]; along normals
     C = np.empty((Z, Z))
-    for j in range(Z):
-        for k in range(Z):
-            s = 0.0
-            for m in range(3):
-                row = o_res + (6 * j + idx[j, m]) * six_z + 6 * k
-                for l in range(3):
-                    s += N[j, m] * sides[j, m] * p[row + idx[k, l]] * sides[k, l] * N[k, l]
-            C[j, k] = s
+    _normal_coupling(p, L, Z, idx, sides, N, C)
     F = np.empty(Z)
     iters = solve_pocket_forces(delta, C, g, Kc, Kn, F)
+    u = np.empty(3)
     for j in range(Z):
-        u = np.empty(3)
-        for m in range(3):
+        for m in range(3):                       # u_c += C_res (σ N F) of every contact
             s = uc[j, m]
             for k in range(Z):
-                if F[k] == 0.0:
-                    continue
-                row = o_res + (6 * j + idx[j, m]) * six_z + 6 * k
-                for l in range(3):
-                    s += sides[j, m] * p[row + idx[k, l]] * sides[k, l] * N[k, l] * F[k]
+                if F[k] != 0.0:
+                    for l in range(3):
+                        s += (sides[j, m] * _residual(p, L, Z, j, idx[j, m], k, idx[k, l])
+                              * sides[k, l] * N[k, l] * F[k])
             u[m] = s
         wall[j] = u[0] * N[j, 0] + u[1] * N[j, 1] + u[2] * N[j, 2]
-        D = np.zeros(3)
-        dD = np.zeros(3)
-        for m in range(3):
-            for i in range(3):
-                D[i] += frames[j, m, i] * u[m]
-                dD[i] += frames[j, m, i] * duc[j, m]
-        # the translated part turns with the cage: V += u̇_c + ω × u_c
-        dD[0] += cage_w[1] * D[2] - cage_w[2] * D[1]
-        dD[1] += cage_w[2] * D[0] - cage_w[0] * D[2]
-        dD[2] += cage_w[0] * D[1] - cage_w[1] * D[0]
-        for i in range(3):
-            P[j, i] += D[i]
-            V[j, i] += dD[i]
+        _translate(P[j], V[j], frames[j], u, duc[j], cage_w)
     return iters
+
+
+@numba.njit(cache=True)
+def _translate(P_j, V_j, frame, u, du, cage_w):
+    """P_j += u, V_j += u̇ + ω × u (u, u̇ local; the translation turns with the cage)."""
+    D = np.zeros(3)
+    dD = np.zeros(3)
+    for m in range(3):
+        for i in range(3):
+            D[i] += frame[m, i] * u[m]
+            dD[i] += frame[m, i] * du[m]
+    dD[0] += cage_w[1] * D[2] - cage_w[2] * D[1]
+    dD[1] += cage_w[2] * D[0] - cage_w[0] * D[2]
+    dD[2] += cage_w[0] * D[1] - cage_w[1] * D[0]
+    for i in range(3):
+        P_j[i] += D[i]
+        V_j[i] += dD[i]
 
 
 @numba.njit(cache=True)
