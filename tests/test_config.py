@@ -155,3 +155,14 @@ def test_case_extends_another(tmp_path):
     a.write_text('[case]\nextends = "missing.toml"\n')
     with pytest.raises(ConfigError, match="case.extends"):
         load_case(a)
+
+
+def test_allowable_stress_is_optional_and_checked():
+    base = ROOT / "geometry" / "6208-crown-improved.toml"
+    assert load_case(base).materials.cage.allowable_stress(25.0) is None
+    c = load_case(base, ["materials.cage.allowable_stress_mpa=[[25.0, 60.0], [80.0, 40.0]]"])
+    assert c.materials.cage.allowable_stress(52.5) == pytest.approx(50e6)
+    with pytest.raises(ConfigError, match="allowable_stress_mpa"):
+        load_case(base, ["materials.cage.allowable_stress_mpa=-5"])
+    with pytest.raises(ConfigError, match="materials.cage temperature"):
+        c.materials.cage.allowable_stress(120.0)

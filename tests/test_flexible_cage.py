@@ -310,3 +310,15 @@ def test_ball_bouncing_in_a_flexible_pocket_conserves_energy(cage):
     assert modal.max() > 0.05 * E[0]                        # and the cage took a real share
     assert residual.max() > 0.05 * E[0] and hertz.max() > 0.02 * E[0]
     assert np.abs(E / E[0] - 1).max() < 5e-4                 # measured 6e-5
+
+
+def test_verdict_against_the_users_allowable_stress():
+    from cagebench.stress import verdict
+
+    case = load_case(IMPROVED, ["materials.cage.allowable_stress_mpa=[[25.0, 60.0], [80.0, 40.0]]"])
+    v = verdict({"von_mises_max_mpa": 50.0}, case.materials.cage, 80.0)
+    assert v["safety_factor"] == pytest.approx(0.8) and v["verdict"].startswith("EXCEEDS")
+    v = verdict({"von_mises_max_mpa": 50.0}, case.materials.cage, 25.0)
+    assert v["safety_factor"] == pytest.approx(1.2) and v["verdict"].startswith("below")
+    v = verdict({"von_mises_max_mpa": 50.0}, load_case(IMPROVED).materials.cage, 25.0)
+    assert v["safety_factor"] is None

@@ -20,6 +20,7 @@ class Material:
     poisson_table: tuple          # ((T_c, nu), ...)
     thermal_expansion: float      # 1/K
     extrapolate: bool
+    allowable_stress_table: tuple | None = None   # ((T_c, σ_allow_pa), ...) or None: not given
 
     @property
     def reference_temperature_c(self) -> float:
@@ -40,6 +41,13 @@ class Material:
             return self.poisson_table[0][1]
         return _interpolate(self.poisson_table, temperature_c, self.extrapolate, self.key + ".poisson_ratio")
 
+    def allowable_stress(self, temperature_c: float) -> float | None:
+        """The user's allowable von Mises stress at T (Pa), or None if none was given."""
+        if self.allowable_stress_table is None:
+            return None
+        return _interpolate(self.allowable_stress_table, temperature_c, self.extrapolate,
+                            self.key + ".allowable_stress_mpa")
+
     @property
     def poisson_varies(self) -> bool:
         return len({v for _, v in self.poisson_table}) > 1
@@ -52,7 +60,8 @@ def _interpolate(table, t, extrapolate, key):
         return float(y[0])
     if not (x[0] <= t <= x[-1]):
         if not extrapolate:
-            raise ConfigError(key.replace(".youngs_modulus_mpa", "") + " temperature", t,
+            raise ConfigError(key.replace(".youngs_modulus_mpa", "").replace(".allowable_stress_mpa", "")
+                              + " temperature", t,
                               f"a temperature inside the table [{x[0]}, {x[-1]}] °C, or extrapolate = true")
         i = 0 if t < x[0] else -2
         return float(y[i] + (y[i + 1] - y[i]) * (t - x[i]) / (x[i + 1] - x[i]))
@@ -75,8 +84,10 @@ def parse_material(s: Section) -> Material:
         raise ConfigError(s.key("poisson_ratio"), s.table.get("poisson_ratio"), "in [0, 0.5)")
     cte = s.number("thermal_expansion_per_k", 0.0, lo=0.0, hi=1e-3)
     extrapolate = s.boolean("extrapolate", False)
+    allowable = (_table(s, "allowable_stress_mpa", 0, 1e5, MPA)
+                 if "allowable_stress_mpa" in s.table else None)
     s.finish()
-    return Material(s.name, name, rho, E, nu, cte, extrapolate)
+    return Material(s.name, name, rho, E, nu, cte, extrapolate, allowable)
 
 
 @dataclass(frozen=True)

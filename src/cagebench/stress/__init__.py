@@ -305,6 +305,7 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
             bar.refresh()
 
         stress = cage_stress(res, body, progress=progress)
+    stress.summary.update(verdict(stress.summary, mat, T))
     if failure is not None:
         stress.summary.update(partial=True, t_reached_s=failure.t_reached,
                               failure=failure.what)
@@ -320,6 +321,18 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
         raise failure
     res.summary["cage_strength"] = stress.summary
     return res, stress
+
+
+def verdict(summary: dict, material, temperature_c: float) -> dict:
+    """Safety factor against the material's allowable stress at T, if the user gave one
+    (``materials.cage.allowable_stress_mpa``; cagebench ships no strength data)."""
+    allow = material.allowable_stress(temperature_c)
+    if allow is None:
+        return {"allowable_stress_mpa": None, "safety_factor": None,
+                "verdict": "no allowable stress given (materials.cage.allowable_stress_mpa)"}
+    sf = allow / (1e6 * summary["von_mises_max_mpa"])
+    return {"allowable_stress_mpa": allow / 1e6, "safety_factor": sf,
+            "verdict": "below the allowable stress" if sf >= 1.0 else "EXCEEDS the allowable stress"}
 
 
 def _merge_summary(path: Path, strength: dict):

@@ -20,7 +20,8 @@ from pathlib import Path
 from .design import Study, check_points, overrides, point_id
 
 OUTPUTS = ("von_mises_max_mpa", "von_mises_mean_of_max_mpa", "von_mises_max_region",
-           "equivalent_strain_max_percent", "claw_deformation_max_um", "von_mises_max_mpa_whole_run")
+           "equivalent_strain_max_percent", "claw_deformation_max_um", "von_mises_max_mpa_whole_run",
+           "safety_factor")
 RUN_OUTPUTS = ("cage_speed_rpm_mean", "cage_slip_rate", "pocket_force_max_n",
                "friction_torque_nmm_mean", "steps")
 
