@@ -322,3 +322,19 @@ def test_verdict_against_the_users_allowable_stress():
     assert v["safety_factor"] == pytest.approx(1.2) and v["verdict"].startswith("below")
     v = verdict({"von_mises_max_mpa": 50.0}, load_case(IMPROVED).materials.cage, 25.0)
     assert v["safety_factor"] is None
+
+
+def test_cached_flexbody_is_built_once_per_material(tmp_path, monkeypatch):
+    from cagebench.flexbody.pipeline import cached_flexbody
+
+    monkeypatch.chdir(tmp_path)                            # the mesher's cache: ./meshes
+    case = load_case(IMPROVED, COARSE)
+    body, path = cached_flexbody(case)
+    stamp = path.stat().st_mtime_ns
+    again, path2 = cached_flexbody(load_case(IMPROVED, COARSE + ["operating.inner_speed_rpm=1000"]))
+    assert path2 == path and path.stat().st_mtime_ns == stamp            # read, not rebuilt
+    np.testing.assert_array_equal(again.eigenvalues, body.eigenvalues)
+    stiff = load_case(IMPROVED, COARSE + ["materials.cage.youngs_modulus_mpa=[[25.0, 7000.0], [80.0, 5000.0]]"])
+    other, path3 = cached_flexbody(stiff)
+    assert path3 != path and path3.parent == path.parent                # same mesh, new body
+    np.testing.assert_allclose(other.eigenvalues, body.eigenvalues * 7000 / 6000, rtol=1e-6)

@@ -25,7 +25,8 @@ def add_commands(subparsers, common):
     p.add_argument("--rigid-cage", action="store_true",
                    help="treat the cage as a rigid body (no stress; any cage type)")
     p.add_argument("--flexbody", metavar="H5", default=None,
-                   help="flexbody.h5 of `cagebench modes` (default: build it from the mesh)")
+                   help="flexbody.h5 of `cagebench modes` (default: the case's body from the mesher's "
+                        "cache, built on first use)")
     p.add_argument("--out", metavar="DIR", required=True, help="output directory")
     p.add_argument("--t-end", metavar="S", type=number("--t-end", lo=0, hi=100, lo_open=True, unit="s"),
                    default=None,

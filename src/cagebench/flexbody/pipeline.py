@@ -44,6 +44,37 @@ def case_mesh(case, mesh_dir=None, progress=False):
     return result.msh_path, result.geometry
 
 
+def cached_flexbody(case, progress: bool = False):
+    """The case's FlexBody at the reference temperature, from the mesher's cache.
+
+    The body is stored next to its cached mesh as ``flexbody-<key>.h5``, the key a hash of
+    what it depends on beyond the mesh (the cage material, the basis defaults, the code
+    version): the first call builds it (~20 s at the production mesh), later ones read it
+    (~1 s). Returns (FlexBody, path)."""
+    import hashlib
+    import json
+
+    from cagebench import __version__
+    from cagebench.mesh import mesh_case
+
+    from .io import read_flexbody, write_flexbody
+
+    mesh = mesh_case(case, progress=progress)
+    raw = case.raw.get("materials", {}).get("cage", {})
+    key = hashlib.sha256(json.dumps(dict(material=raw, n_modes=N_MODES, limit=FREQUENCY_LIMIT_HZ,
+                                         damping=DAMPING_RATIO, version=__version__),
+                                    sort_keys=True, default=str).encode()).hexdigest()[:12]
+    path = mesh.directory / f"flexbody-{key}.h5"
+    if path.is_file():
+        try:
+            return read_flexbody(path), path
+        except (OSError, ValueError, KeyError):
+            pass                                   # unreadable: rebuild over it
+    body, _ = build_flexbody(case, mesh_dir=mesh.directory, progress=progress, write_vtu=False)
+    write_flexbody(body, path, material=case.materials.cage)      # atomic
+    return body, path
+
+
 def surface_regions(geometry, nodes_m, surface):
     if geometry is None:
         return None

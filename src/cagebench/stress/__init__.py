@@ -258,8 +258,9 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
                          render=True, mesh_dir=None, series=None):
     """Flexible-cage bearing run and its cage stress (the main job of the workbench).
 
-    ``flexbody``: a FlexBody, a flexbody.h5 path, or None to build it from the case's
-    mesh (mesher cache, or ``mesh_dir``) into DIR/flexbody/. The body is scaled to the
+    ``flexbody``: a FlexBody, a flexbody.h5 path, or None for the case's body from the
+    mesher's cache (built on first use, ``flexbody.pipeline.cached_flexbody``) or from the
+    mesh in ``mesh_dir``. The body is scaled to the
     operating temperature (E(T), PHYSICS §8) and given the modal damping ratio
     ``simulation.modal_damping``. Writes DIR/run.h5, summary.json (with
     ``cage_strength``), stress.h5, stress.json, stress_envelope.vtu, and with ``render``
@@ -273,11 +274,15 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
     T = case.operating.temperature_c
     mat = case.materials.cage
     out = Path(out_dir) if out_dir is not None else None
-    if flexbody is None:
+    if flexbody is None and mesh_dir is None and not mat.poisson_varies:
+        from cagebench.flexbody.pipeline import cached_flexbody
+
+        body, _ = cached_flexbody(case, progress=progress_bar)
+    elif flexbody is None:
         from cagebench.flexbody.pipeline import build_flexbody
 
-        body, _ = build_flexbody(case, out / "flexbody" if out else None, temperature_c=T,
-                                 mesh_dir=mesh_dir, progress=progress_bar, write_vtu=False)
+        body, _ = build_flexbody(case, temperature_c=T, mesh_dir=mesh_dir,
+                                 progress=progress_bar, write_vtu=False)
     elif isinstance(flexbody, (str, Path)):
         from cagebench.flexbody.io import read_flexbody
 
