@@ -338,3 +338,24 @@ def test_cached_flexbody_is_built_once_per_material(tmp_path, monkeypatch):
     other, path3 = cached_flexbody(stiff)
     assert path3 != path and path3.parent == path.parent                # same mesh, new body
     np.testing.assert_allclose(other.eigenvalues, body.eigenvalues * 7000 / 6000, rtol=1e-6)
+
+
+def test_a_stiff_flexible_cage_tends_to_the_rigid_cage(cage):
+    """E × 1, 100, 1000: the flexible-cage run approaches the rigid-cage run (an
+    independently validated model) — peak pocket force and cage speed (3 ms from the
+    same start)."""
+    from cagebench.dynamics.run import simulate
+
+    case, _, body = cage
+    rigid = simulate(case, None, t_end=0.003, progress_bar=False)
+    c0 = cage_offset(Z)
+    F_r, w_r = rigid.per_ball(R.DG_POCKET_FN), rigid.Y[:, c0 + 9]
+    gaps, peaks = [], []
+    for k in (1, 100, 1000):
+        run = simulate(case, None, t_end=0.003, rigid_cage=False,
+                       flexbody=body.scaled(body.youngs_modulus * k), progress_bar=False)
+        n = min(len(run.t), len(rigid.t))
+        gaps.append(np.abs(run.Y[:n, c0 + 9] - w_r[:n]).max())
+        peaks.append(run.per_ball(R.DG_POCKET_FN).max())
+    assert gaps[0] > gaps[1] > gaps[2] and gaps[2] < 2e-3 * w_r.mean()   # measured 12.7, 5.3, 1.7 rad/s
+    assert abs(peaks[2] / F_r.max() - 1) < 0.05 < abs(peaks[0] / F_r.max() - 1)
