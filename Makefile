@@ -36,7 +36,7 @@ bench: $(STAMP)
 mesh-study: $(STAMP)
 	$(BIN)/python benchmarks/mesh_study.py
 
-# design-of-experiments study of the 6208 cage on a local Dask cluster (8 points, ~4 min)
+# design-of-experiments study of the 6208 cage on a local Dask cluster (8 points, ~2 min)
 study: $(STAMP)
 	$(BIN)/cagebench study geometry/studies/6208-doe.toml --out results/doe
 
