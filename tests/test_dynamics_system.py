@@ -13,7 +13,7 @@ from cagebench.config import load_case
 from cagebench.dynamics import integrator as I
 from cagebench.dynamics import rhs as R
 from cagebench.dynamics.bodies import (IP_CAGE_ON, IP_RING_FREE, P_IT_CAGE, P_IX_CAGE, P_KN, P_M_BALL,
-                                       P_R_POCKET, P_ROW_SIGN,
+                                       P_POCKET_X, P_R_POCKET, P_ROW_SIGN,
                                        P_M_RING, build_model)
 from cagebench.dynamics.results import read_run
 from cagebench.dynamics.run import (SimulationError, initial_state, integrate, simulate,
@@ -194,8 +194,10 @@ def test_cmg_steady_cage_speed_matches_seed_001():
 
 
 def test_pocket_positions_follow_the_cage_pose():
-    # rigid cage: P_j = c + R (0, r_p cos th_j, r_p sin th_j), R = R(beta) R_x(phi); compare
-    # with scipy's rotation (small tilts: agreement to second order) and V_j = v + w x (P - c)
+    # rigid cage: P_j = c + R (x_p, r_p cos th_j, r_p sin th_j), R = R(beta) R_x(phi), c the
+    # mass centre, x_p the pocket plane ahead of it (the OpenCASCADE centre of the solid);
+    # compare with scipy's rotation (small tilts: agreement to second order) and
+    # V_j = v + w x (P - c)
     from scipy.spatial.transform import Rotation
 
     case = case_6208()
@@ -214,7 +216,9 @@ def test_pocket_positions_follow_the_cage_pose():
     rot = Rotation.from_rotvec(beta) * Rotation.from_rotvec([1.234, 0.0, 0.0])
     rp = model.p[P_R_POCKET]           # the pocket circle at the operating temperature (thermal.py)
     th = 2 * np.pi * np.arange(Z) / Z
-    ref = y[c0:c0 + 3] + rot.apply(np.stack([np.zeros(Z), rp * np.cos(th), rp * np.sin(th)], 1))
+    x_p = model.p[P_POCKET_X]
+    assert 2e-3 < x_p < 5e-3                # crown cage: the back ring makes the rear heavier
+    ref = y[c0:c0 + 3] + rot.apply(np.stack([np.full(Z, x_p), rp * np.cos(th), rp * np.sin(th)], 1))
     assert np.allclose(P, ref, atol=rp * 1e-7)                  # |beta|^2 ~ 1e-7
     assert np.allclose(V, y[c0 + 6:c0 + 9] + np.cross(w, P - y[c0:c0 + 3]), rtol=1e-12)
 

@@ -23,8 +23,8 @@ from scipy.integrate import solve_ivp
 
 from cagebench.config import load_case
 from cagebench.dynamics import rhs as R
-from cagebench.dynamics.bodies import (P_CBC, P_GAP, P_GX, P_KC, P_KN, P_MU_BC, P_R_POCKET,
-                                       build_model)
+from cagebench.dynamics.bodies import (P_CBC, P_GAP, P_GX, P_KC, P_KN, P_MU_BC, P_POCKET_X,
+                                       P_R_POCKET, build_model)
 from cagebench.dynamics.run import initial_state
 from cagebench.dynamics.state import cage_offset, modal_offset
 from cagebench.flexbody.static import RPM, compare
@@ -55,12 +55,14 @@ def _frozen(case, body, zeta=0.5):
 
 
 def _centre_balls(model, y0):
-    """Every ball at rest at its pocket centre (no pocket contact)."""
+    """Every ball at rest at its pocket centre (no pocket contact); the pockets sit
+    P_POCKET_X ahead of the cage's mass centre."""
     c0 = cage_offset(Z)
+    x = y0[c0] + model.p[P_POCKET_X]
     for j in range(Z):
         th = 2 * math.pi * j / Z
         o = 12 + 9 * j
-        y0[o:o + 3] = (y0[c0], model.p[P_R_POCKET] * math.cos(th), model.p[P_R_POCKET] * math.sin(th))
+        y0[o:o + 3] = (x, model.p[P_R_POCKET] * math.cos(th), model.p[P_R_POCKET] * math.sin(th))
         y0[o + 3:o + 9] = 0.0
 
 
@@ -108,7 +110,7 @@ def test_ball_pressed_into_a_pocket_settles_at_the_static_equilibrium(cage):
     d = np.array([5e-6, -5e-6, g + 20e-6])             # local (axial, radial, circumferential)
     c0 = cage_offset(Z)
     _centre_balls(model, y0)
-    y0[12:15] = np.array([y0[c0], rp, 0.0]) + np.array([d[0], d[1], d[2]])   # pocket 1 at angle 0
+    y0[12:15] = np.array([y0[c0] + p[P_POCKET_X], rp, 0.0]) + d            # pocket 1 at angle 0
     y, dg, acc = _settle(model, y0)
     assert acc < 1e-6
     k = R.DG_GLOBAL
@@ -227,7 +229,7 @@ def test_flexible_run_writes_the_cage_stress(cage, tmp_path):
         frames = [r.read_data(k) for k in range(r.num_steps)]
     assert 10 <= len(frames) <= 100
     assert all(f[0] >= s["window_start_s"] - 1e-12 for f in frames)
-    assert max(f[1]["von_mises_mpa"].max() for f in frames) <= s["von_mises_max_mpa"] * (1 + 1e-9)
+    assert max(f[1]["von_mises_mpa"].max() for f in frames) <= s["von_mises_max_mpa"] * (1 + 1e-6)  # float32
     # the stress never falls below the centrifugal part alone, and stays physical
     assert 25 < s["von_mises_max_mpa"] < 200
     assert s["equivalent_strain_max_percent"] == pytest.approx(
@@ -278,6 +280,7 @@ def test_ball_bouncing_in_a_flexible_pocket_conserves_energy(cage):
     p[P_GX:P_GX + 3] = 0.0
     ip[IP_TRACTION], ip[IP_GUIDANCE] = -1, -1
     y0 = np.zeros(model.size)
+    y0[cage_offset(Z)] = -p[P_POCKET_X]                # pocket plane on the pitch plane
     _centre_balls(model, y0)
     y0[12 + 5] = 0.3                                   # ball 1 towards +circumferential, 0.3 m/s
     res = simulate(case, None, t_end=0.0015, model=model, y0=y0, progress_bar=False,

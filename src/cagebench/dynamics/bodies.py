@@ -65,8 +65,9 @@ P_ROW_X = 47         # axial position of row r's pitch plane (2)
 P_ROW_SIGN = 49      # +1: the row carries a +X thrust of the shaft, -1: mirrored (2)
 P_ROW_SHIFT = 51     # axial shift of row r's inner groove centres on the shaft (preload) (2)
 P_TRACTION_OUTER = 53  # 6 traction parameters of the ball–outer race contacts
-P_LINEAR = 59        # start of an n x n matrix for the analytic test ODE (KIND_LINEAR)
-N_P = 59
+P_POCKET_X = 59      # axial position of the pocket-centre plane from the cage mass centre
+P_LINEAR = 60        # start of an n x n matrix for the analytic test ODE (KIND_LINEAR)
+N_P = 60
 P_FLEX = N_P         # start of the flexible-cage block (flexcage.layout) when IP_FLEX
 
 # ---- integer parameters ip[...]
@@ -149,31 +150,34 @@ def ring_free_mask(held) -> int:
 
 
 def cage_section(case):
-    """Axial length and volume of the cage.
+    """Axial length, volume and mass-centre position of the cage.
 
-    Crown cage: the exact volume of the meshed solid (OpenCASCADE, docs/geometry.md), the
-    length from the back face to the claw tips. Window cage (not modelled as a solid
-    yet): an annulus less Z spheres cut by the radial slab, π(R_p² t − t³/12) each.
+    Crown cage: the exact volume and centre of the solid (OpenCASCADE, docs/geometry.md),
+    the length from the back face to the claw tips; the centre lies behind the pocket-
+    centre plane (x_cm < 0: the back ring is the heavy side). Window cage (not modelled
+    as a solid yet): an annulus less Z spheres cut by the radial slab,
+    π(R_p² t − t³/12) each, symmetric about the pocket plane (x_cm = 0).
     """
     b, c = case.bearing, case.cage
     if c.type == "crown":
         from ..mesh.feasibility import crown_geometry
 
         g = crown_geometry(case)
-        return (g.claw_length - g.x_back) * 1e-3, _crown_volume_mm3(g) * 1e-9
+        volume, centre = _crown_mass_properties(g)
+        return (g.claw_length - g.x_back) * 1e-3, volume * 1e-9, centre[0] * 1e-3
     Rp = c.pocket_radius(b.ball_diameter)
     ri, ro = 0.5 * c.bore, 0.5 * c.outer_diameter
     t = ro - ri
     v_ring = math.pi * (ro * ro - ri * ri) * c.width
     v_pocket = math.pi * (Rp * Rp * t - t ** 3 / 12.0)    # sphere cut by a radial slab
-    return c.width, max(v_ring - b.n_balls * v_pocket, 0.2 * v_ring)
+    return c.width, max(v_ring - b.n_balls * v_pocket, 0.2 * v_ring), 0.0
 
 
 @functools.lru_cache(maxsize=64)
-def _crown_volume_mm3(geometry) -> float:
-    from ..mesh.crown import cad_volume_mm3
+def _crown_mass_properties(geometry):
+    from ..mesh.crown import cad_mass_properties
 
-    return cad_volume_mm3(geometry)
+    return cad_mass_properties(geometry)
 
 
 def _race_damping(lub):
@@ -224,12 +228,13 @@ def build_model(case, rigid_cage=True, gravity=None, flexbody=None) -> Model:
     p[P_IX_RING] = 0.5 * m_ring * (r1 * r1 + r2 * r2)
     p[P_IT_RING] = m_ring * (3 * (r1 * r1 + r2 * r2) + w * w) / 12.0
     # cage
-    length, volume = cage_section(case)
+    length, volume, x_cm = cage_section(case)
     ri, ro = 0.5 * c.bore, 0.5 * c.outer_diameter
     m_cage = mat.cage.density * volume
     p[P_M_CAGE] = m_cage
     p[P_IX_CAGE] = 0.5 * m_cage * (ri * ri + ro * ro)
     p[P_IT_CAGE] = m_cage * (3 * (ri * ri + ro * ro) + length ** 2) / 12.0
+    p[P_POCKET_X] = -x_cm                  # the pockets sit ahead of the mass centre
     hot = clearances(case)                          # PHYSICS.md §8: clearances at T
     p[P_R_POCKET], p[P_GAP] = hot.pocket_circle_radius, hot.pocket_gap
     p[P_KC] = lub.pocket.film_stiffness
@@ -280,7 +285,7 @@ def build_model(case, rigid_cage=True, gravity=None, flexbody=None) -> Model:
         radial_load=op.radial_load, moment_y=op.moment_y, moment_z=op.moment,
         rotating_load=op.rotating_load))
     info = dict(ball_mass_kg=m_ball, ring_mass_kg=m_ring, cage_mass_kg=m_cage,
-                cage_length_m=length, land_width_m=p[P_LAND_L],
+                cage_length_m=length, cage_mass_centre_x_m=x_cm, land_width_m=p[P_LAND_L],
                 land_clearance_m=p[P_LAND_C], viscosity_pa_s=p[P_ETA],
                 pocket_stiffness_n_m1p5=p[P_KN], pocket_wear_k=lub.pocket.specific_wear_rate,
                 land_wear_k=lub.land.specific_wear_rate, rows=n_rows, preload_shift_m=x_p)

@@ -26,7 +26,7 @@ from .bodies import (IP_CAGE_ON, IP_FLEX, IP_GUIDANCE, IP_KIND, IP_NLIN, IP_NMOD
                      P_EI, P_EO, P_ETA, P_FI, P_FLEX, P_FO, P_GAP, P_GX, P_H_CONTACT, P_IT_CAGE,
                      P_IT_RING, P_IX_CAGE, P_IX_RING, P_J_BALL, P_K_SOLID, P_KC, P_KN,
                      P_LAND_C, P_LAND_L, P_LAND_R, P_LINEAR, P_M_BALL, P_M_CAGE, P_M_RING,
-                     P_MU_BC, P_MU_CL, P_R_POCKET, P_RACE_DAMP, P_RIC, P_ROC, P_ROT_PHASE,
+                     P_MU_BC, P_MU_CL, P_POCKET_X, P_R_POCKET, P_RACE_DAMP, P_RIC, P_ROC, P_ROT_PHASE,
                      P_ROW_SHIFT, P_ROW_SIGN, P_ROW_X,
                      P_TRACTION, P_TRACTION_OUTER, P_VREG_BC, P_VREG_CL, P_XIC, P_XOC)
 from .guide_land import land_contact_full
@@ -106,7 +106,8 @@ def cage_axis(y, c0, a):
 def pocket_positions(y, p, ip, c0, P, V):
     """Pocket reference points P[j] and their velocities V[j] (inertial frame).
 
-    Rigid cage: P_j = c + R(beta) R_x(phi) (0, r_p cos th_j, r_p sin th_j),
+    Rigid cage: P_j = c + R(beta) R_x(phi) (x_p, r_p cos th_j, r_p sin th_j), c the mass
+    centre, x_p the pocket plane ahead of it (P_POCKET_X),
     V_j = v_c + w x (P_j - c). The flexible cage then moves each wall by its elastic
     displacement (flexcage.pocket_translations, PHYSICS.md §6).
     """
@@ -115,7 +116,7 @@ def pocket_positions(y, p, ip, c0, P, V):
     phi, by, bz = y[c0 + 3], y[c0 + 4], y[c0 + 5]
     for j in range(Z):
         th = phi + 2.0 * math.pi * j / Z
-        r0, r1, r2 = 0.0, rp * math.cos(th), rp * math.sin(th)
+        r0, r1, r2 = p[P_POCKET_X], rp * math.cos(th), rp * math.sin(th)
         # small tilt beta = (0, by, bz): r += beta x r
         q0 = r0 + by * r2 - bz * r1
         q1 = r1 + bz * r0

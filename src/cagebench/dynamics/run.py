@@ -19,6 +19,7 @@ import numpy as np
 from . import integrator as I
 from . import programmes as prog
 from .bodies import (IP_CAGE_ON, IP_KIND, IP_RING_FREE, IP_TRACTION, KIND_BEARING, P_DM, P_GX,
+                     P_POCKET_X,
                      P_IT_RING, P_M_BALL, P_M_RING, P_RACE_DAMP, P_ROW_SIGN, P_ROW_X, Model,
                      build_model)
 from .rhs import DG_BALL_SIZE, DG_GLOBAL, DG_QI, DG_QO, diag_size, rhs
@@ -281,7 +282,7 @@ def initial_state(case, model: Model, start: str | None = None) -> tuple[np.ndar
                 y[o + 3:o + 6] = (0.0, -w_c * bc[2], w_c * bc[1])
                 y[o + 6:o + 9] = (w_c + w_roll, 0.0, 0.0)
         c0 = c_first + CAGE_SIZE * r
-        y[c0] = X_r
+        y[c0] = X_r - model.p[P_POCKET_X]              # mass centre behind the pocket plane
         if start == "equilibrium":
             y[c0 + 9] = w_c
     y[ANGLES:ANGLES + 2] = 0.0

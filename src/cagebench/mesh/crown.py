@@ -100,8 +100,15 @@ def build_crown(gmsh, g: CrownGeometry) -> int:
 
 def cad_volume_mm3(g: CrownGeometry) -> float:
     """Exact volume of the cage solid (OpenCASCADE), without meshing it."""
+    return cad_mass_properties(g)[0]
+
+
+def cad_mass_properties(g: CrownGeometry) -> tuple[float, np.ndarray]:
+    """(volume mm³, centre of volume mm) of the cage solid (OpenCASCADE), unmeshed; the
+    centre sits on the axis, behind the pocket-centre plane (x < 0, the back ring side)."""
     with gmsh_session("cage_volume") as gmsh:
-        return gmsh.model.occ.getMass(3, build_crown(gmsh, g))
+        tag = build_crown(gmsh, g)
+        return gmsh.model.occ.getMass(3, tag), np.array(gmsh.model.occ.getCenterOfMass(3, tag))
 
 
 def _surface_points(gmsh, tag: int, n: int = 3) -> np.ndarray:
