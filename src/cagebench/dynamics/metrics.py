@@ -18,6 +18,12 @@ SETTLE_FRACTION = 0.2
 RPM = 60.0 / (2.0 * math.pi)
 
 
+def window_start(t) -> int:
+    """First sample of the analysis window t >= t0 + SETTLE_FRACTION (t_end − t0)."""
+    t = np.asarray(t)
+    return int(np.searchsorted(t, t[0] + SETTLE_FRACTION * (t[-1] - t[0])))
+
+
 def cage_speed_theory(w_i, w_o, D, dm, alpha):
     """n_c,th = 1/2 [n_i (1 - gamma) + n_o (1 + gamma)], gamma = D cos(alpha)/d_m (seed 003)."""
     gamma = D * math.cos(alpha) / dm
@@ -105,7 +111,7 @@ def summary_metrics(res) -> dict:
     t = res.t
     if len(t) < 2:
         return dict(elapsed_s=res.stats.get("elapsed_s"), steps=res.stats.get("steps"))
-    m = t >= t[0] + SETTLE_FRACTION * (t[-1] - t[0])
+    m = np.arange(len(t)) >= window_start(t)
     tw = t[m]
     p = res.model.p
     w_i = res.d(R.DG_SPEED_INNER)[m]

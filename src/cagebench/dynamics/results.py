@@ -106,8 +106,7 @@ class Results:
 
     def per_ball_vector(self, k, m=3):
         """(n, Z, m) per-ball diagnostics k .. k+m-1."""
-        idx = R.DG_GLOBAL + R.DG_BALL_SIZE * np.arange(self.n_balls)[:, None] + k + np.arange(m)
-        return self.diag[:, idx]
+        return per_ball_columns(self.diag, self.n_balls, k, m)
 
     @property
     def pocket_force(self):
@@ -120,6 +119,12 @@ class Results:
 
     def d(self, k, m=1):
         return self.diag[:, k] if m == 1 else self.diag[:, k:k + m]
+
+
+def per_ball_columns(diag, n_balls: int, k: int, m: int = 3) -> np.ndarray:
+    """(n, n_balls, m) per-ball diagnostics k .. k+m-1 of a diagnostics history."""
+    idx = R.DG_GLOBAL + R.DG_BALL_SIZE * np.arange(n_balls)[:, None] + k + np.arange(m)
+    return diag[:, idx]
 
 
 def write_results(res: Results, out_dir: Path, case=None):

@@ -146,18 +146,25 @@ class FlexBody:
             out[s:s + block] = self.stress_shapes[s:s + block].astype(float) @ q
         return out
 
+    def von_mises_blocks(self, Q, block: int = 4096, dtype=float):
+        """Yield (node slice, σ_vm (block, n_samples)) of a history Q (n, n_samples) over
+        blocks of surface nodes: one BLAS product per block (block × 6 × n_samples numbers
+        of ``dtype``), never the whole (n_s × 6 × n_samples) history (PHYSICS §7)."""
+        Q = np.asarray(Q, dtype=dtype).reshape(self.n_coordinates, -1)
+        n_s = len(self.surface_nodes)
+        for s in range(0, n_s, block):
+            S = self.stress_shapes[s:s + block].astype(dtype)
+            sig = (S.reshape(-1, S.shape[2]) @ Q).reshape(S.shape[0], 6, Q.shape[1])
+            yield slice(s, min(s + block, n_s)), von_mises(sig, axis=1)
+
     def von_mises_envelope(self, Q, block: int = 4096):
         """Maximum over samples of σ_vm at each surface node for a history Q (n, n_samples):
-        (max (n_s,), sample index (n_s,)). Done in node blocks (block × 6 × n_samples floats),
-        never as the whole (n_s × 6 × n_samples) history (PHYSICS §7)."""
-        Q = np.asarray(Q, dtype=float).reshape(self.n_coordinates, -1)
+        (max (n_s,), sample index (n_s,)), in node blocks (``von_mises_blocks``)."""
         vmax = np.empty(len(self.surface_nodes))
         when = np.empty(len(self.surface_nodes), dtype=np.int64)
-        for s in range(0, len(vmax), block):
-            sig = np.einsum("ncm,mt->nct", self.stress_shapes[s:s + block].astype(float), Q)
-            vm = von_mises(sig, axis=1)
-            when[s:s + block] = vm.argmax(axis=1)
-            vmax[s:s + block] = vm.max(axis=1)
+        for nodes, vm in self.von_mises_blocks(Q, block):
+            when[nodes] = vm.argmax(axis=1)
+            vmax[nodes] = vm.max(axis=1)
         return vmax, when
 
     def von_mises(self, q) -> np.ndarray:

@@ -22,9 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cagebench.fe.stress import von_mises
-
-BLOCK_FLOATS = 20_000_000        # per node block: block × 6 × samples float64 (160 MB)
+BLOCK_FLOATS = 20_000_000        # per node block: block × 6 × samples float32 (80 MB)
 
 
 @dataclass
@@ -35,12 +33,14 @@ class CageStress:
     envelope: np.ndarray               # (n_s,) Pa, max over time at each surface node
     envelope_sample: np.ndarray        # (n_s,) sample index of that maximum
     summary: dict = field(default_factory=dict)
+    modal_history: np.ndarray | None = field(default=None, repr=False)   # (n, n_t) q(t)
 
 
 def modal_history(res, body) -> np.ndarray:
     """(n_coordinates, n_t) modal coordinates of a flexible-cage run."""
     from cagebench.dynamics import rhs as R
     from cagebench.dynamics.flexcage import octant_patch_loads, quasi_static_coordinates
+    from cagebench.dynamics.results import per_ball_columns
     from cagebench.dynamics.state import cage_offset, modal_offset
 
     model = res.model
@@ -49,9 +49,8 @@ def modal_history(res, body) -> np.ndarray:
         raise ValueError("cage_stress: the run has no flexible cage of this body")
     mo = modal_offset(Z, model.n_rows)
     c0 = cage_offset(Z, model.n_rows)
-    base = R.DG_GLOBAL + R.DG_BALL_SIZE * np.arange(Z)[:, None]
-    f_local = res.diag[:, base + R.DG_POCKET_FLOCAL + np.arange(3)]     # (n_t, Z, 3)
-    sides = res.diag[:, base + R.DG_POCKET_SIDES + np.arange(3)]        # offset octant
+    f_local = per_ball_columns(res.diag, Z, R.DG_POCKET_FLOCAL)      # (n_t, Z, 3)
+    sides = per_ball_columns(res.diag, Z, R.DG_POCKET_SIDES)         # offset octant
     Q = np.empty((body.n_coordinates, len(res.t)))
     Q[body.retained] = res.Y[:, mo:mo + n].T
     Q[~body.retained] = quasi_static_coordinates(body, octant_patch_loads(f_local, sides),
@@ -65,27 +64,22 @@ def cage_stress(res, body, progress=None) -> CageStress:
     Maxima and the envelope are taken over the analysis window of the dynamics metrics
     (t ≥ start + SETTLE_FRACTION (t_end − start): the start-up from the kinematic initial
     state is dropped); the whole-run maximum is reported too (``..._whole_run``)."""
-    from cagebench.dynamics.metrics import SETTLE_FRACTION
+    from cagebench.dynamics.metrics import window_start
     from cagebench.flexbody.body import REGION_NAMES
 
     Q = modal_history(res, body)
     n_s, n_t = len(body.surface_nodes), Q.shape[1]
     t = np.asarray(res.t)
-    window = np.flatnonzero(t >= t[0] + SETTLE_FRACTION * (t[-1] - t[0]))
-    w0 = int(window[0])
-    block = max(16, BLOCK_FLOATS // (6 * n_t))
+    w0 = window_start(t)
     env = np.empty(n_s)
     when = np.empty(n_s, dtype=np.int64)
     vm_t = np.zeros(n_t)
-    Q32 = Q.astype(np.float32)            # float32 BLAS: 2.4x faster, 1e-7 relative
-    for s in range(0, n_s, block):
-        S = body.stress_shapes[s:s + block].astype(np.float32)
-        sig = (S.reshape(-1, S.shape[2]) @ Q32).reshape(S.shape[0], 6, n_t)
-        vm = von_mises(sig, axis=1)                                        # PHYSICS §7
-        env[s:s + block], when[s:s + block] = vm[:, w0:].max(axis=1), w0 + vm[:, w0:].argmax(axis=1)
+    # float32 BLAS, as the shapes are stored: 2.4x faster, 1e-7 relative
+    for nodes, vm in body.von_mises_blocks(Q, max(16, BLOCK_FLOATS // (6 * n_t)), np.float32):
+        env[nodes], when[nodes] = vm[:, w0:].max(axis=1), w0 + vm[:, w0:].argmax(axis=1)
         np.maximum(vm_t, vm.max(axis=0), out=vm_t)
         if progress is not None:
-            progress(min(s + block, n_s) / n_s)
+            progress(nodes.stop / n_s)
     claw_t = claw_tip_radial(body, Q)
     i = int(np.argmax(env))
     k = w0 + int(np.argmax(claw_t[w0:]))
@@ -107,7 +101,7 @@ def cage_stress(res, body, progress=None) -> CageStress:
         "temperature_c": body.temperature_c,
         "n_samples": n_t, "n_surface_nodes": n_s,
     }
-    return CageStress(res.t, vm_t, claw_t, env, when, summary)
+    return CageStress(res.t, vm_t, claw_t, env, when, summary, Q)
 
 
 def claw_tip_radial(body, Q) -> np.ndarray:
@@ -154,7 +148,7 @@ def write_stress(stress: CageStress, body, out_dir) -> dict:
     return {"stress_h5": str(out / "stress.h5"), "envelope_vtu": str(out / "stress_envelope.vtu")}
 
 
-def write_stress_series(res, body, out_dir, n_frames: int = 100) -> Path:
+def write_stress_series(stress: CageStress, body, out_dir, n_frames: int = 100) -> Path:
     """DIR/stress_series.xdmf (+ .h5): von Mises on the mesh at ``n_frames`` samples evenly
     spread over the analysis window, for ParaView's time controls (MPa, mm, time in s;
     interior nodes 0: the stress shapes are stored on the surface)."""
@@ -163,15 +157,14 @@ def write_stress_series(res, body, out_dir, n_frames: int = 100) -> Path:
 
     import meshio
 
-    from cagebench.dynamics.metrics import SETTLE_FRACTION
+    from cagebench.dynamics.metrics import window_start
 
-    t = np.asarray(res.t)
-    first = int(np.searchsorted(t, t[0] + SETTLE_FRACTION * (t[-1] - t[0])))
+    t = np.asarray(stress.t)
+    first = window_start(t)
     frames = np.unique(np.linspace(first, len(t) - 1, min(n_frames, len(t) - first)).astype(int))
-    Q = modal_history(res, body)[:, frames]
-    S = body.stress_shapes.astype(float)
-    sig = (S.reshape(-1, S.shape[2]) @ Q).reshape(S.shape[0], 6, len(frames))
-    vm = von_mises(sig, axis=1) / 1e6
+    vm = np.empty((len(body.surface_nodes), len(frames)))
+    for nodes, v in body.von_mises_blocks(stress.modal_history[:, frames], dtype=np.float32):
+        vm[nodes] = v / 1e6
     out = Path(out_dir).resolve()
     tmp = Path(tempfile.mkdtemp(prefix=".stress_series-", dir=out))
     cwd = os.getcwd()
@@ -268,7 +261,7 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
     stress_series.xdmf/.h5 (~40 MB at the production mesh).
     Returns (Results, CageStress).
     """
-    from cagebench.dynamics.run import simulate
+    from cagebench.dynamics.run import SimulationError, simulate
     from cagebench.flexbody.temperature import flexbody_at_temperature
 
     T = case.operating.temperature_c
@@ -293,8 +286,6 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
         body = flexbody_at_temperature(body, mat, T)
     zeta = case.simulation.modal_damping                     # ζ of the cage modes (config)
     body = dataclasses.replace(body, damping_ratio=np.full(body.n_coordinates, zeta))
-    from cagebench.dynamics.run import SimulationError
-
     failure = None
     try:
         res = simulate(case, out, t_end=t_end, rigid_cage=False, flexbody=body,
@@ -319,7 +310,7 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
     if out is not None:
         write_stress(stress, body, out)
         if (render if series is None else series):
-            write_stress_series(res, body, out)
+            write_stress_series(stress, body, out)
         _merge_summary(out / "summary.json", stress.summary)
         if render:
             render_envelope(stress, body, out / "stress.png")
