@@ -84,7 +84,7 @@ def test_study_runs_on_dask_and_resumes(tmp_path):
     assert len(rows) == 2 and all(x["status"] == "done" for x in rows)
     for name in ("results.csv", "results.parquet", "main_effects.png", "study.json"):
         assert (out / name).is_file(), name
-    assert len(list((out / "flexbodies").glob("*/flexbody.h5"))) == 2     # one per geometry
+    assert len(list((out / "meshes").glob("*/flexbody-*.h5"))) == 2      # one per geometry
     import pyarrow.parquet as pq
 
     t = pq.read_table(out / "results.parquet").to_pylist()
@@ -116,7 +116,7 @@ def test_study_point_equals_a_direct_run(tmp_path):
     study = load_study(study_file)
     point = study.points[1]
     sets = overrides(point)
-    h5 = build_body(str(CASE), sets, str(tmp_path / "flexbodies" / "g"))
+    h5 = build_body(str(CASE), sets, str(tmp_path / "meshes"))
     row = run_point(str(CASE), sets, point, str(tmp_path / "p"), h5, study.t_end, False)
     _, stress = simulate_with_stress(load_case(CASE, sets), None, t_end=study.t_end,
                                      flexbody=h5, progress_bar=False)

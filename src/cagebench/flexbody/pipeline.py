@@ -44,13 +44,14 @@ def case_mesh(case, mesh_dir=None, progress=False):
     return result.msh_path, result.geometry
 
 
-def cached_flexbody(case, progress: bool = False):
+def cached_flexbody(case, progress: bool = False, cache_dir=None):
     """The case's FlexBody at the reference temperature, from the mesher's cache.
 
     The body is stored next to its cached mesh as ``flexbody-<key>.h5``, the key a hash of
     what it depends on beyond the mesh (the cage material, the basis defaults, the code
     version): the first call builds it (~20 s at the production mesh), later ones read it
-    (~1 s). Returns (FlexBody, path)."""
+    (~1 s). ``cache_dir``: the mesher's cache directory (default ./meshes).
+    Returns (FlexBody, path)."""
     import hashlib
     import json
 
@@ -59,7 +60,7 @@ def cached_flexbody(case, progress: bool = False):
 
     from .io import read_flexbody, write_flexbody
 
-    mesh = mesh_case(case, progress=progress)
+    mesh = mesh_case(case, progress=progress, cache_dir=cache_dir)
     raw = case.raw.get("materials", {}).get("cage", {})
     key = hashlib.sha256(json.dumps(dict(material=raw, n_modes=N_MODES, limit=FREQUENCY_LIMIT_HZ,
                                          damping=DAMPING_RATIO, version=__version__),

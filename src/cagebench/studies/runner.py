@@ -2,8 +2,8 @@
 
     table = run_study(load_study("geometry/studies/6208-doe.toml"), "results/doe")
 
-Points sharing a geometry (same mesh content hash) share one flexbody.h5, built once as
-a Dask task the points' runs depend on. By default a LocalCluster of worker *processes*
+Points sharing a geometry (same mesh content hash) share one flexbody.h5 in the study's
+mesh cache DIR/meshes/, built once as a Dask task the points' runs depend on. By default a LocalCluster of worker *processes*
 (gmsh and the compiled dynamics are not thread-safe), one thread each; pass a scheduler
 address to use a cluster (the workers need this package and a shared file system for
 DIR). Nothing computed is lost: every point writes DIR/points/<id>/result.json last and
@@ -27,20 +27,13 @@ RUN_OUTPUTS = ("cage_speed_rpm_mean", "cage_slip_rate", "pocket_force_max_n",
 
 
 # ---------------------------------------------------------------- tasks (run on workers)
-def build_body(case_path: str, sets: list, out_dir: str) -> str:
-    """flexbody.h5 of the point's geometry at the material's reference temperature."""
-    out = Path(out_dir)
-    h5 = out / "flexbody.h5"
-    if h5.is_file():
-        return str(h5)
+def build_body(case_path: str, sets: list, cache_dir: str) -> str:
+    """flexbody.h5 of the point's geometry at the material's reference temperature, in
+    the study's mesh cache (``flexbody.pipeline.cached_flexbody``)."""
     from cagebench.config import load_case
-    from cagebench.flexbody.pipeline import build_flexbody
-    from cagebench.mesh import mesh_case
+    from cagebench.flexbody.pipeline import cached_flexbody
 
-    case = load_case(case_path, sets)
-    mesh = mesh_case(case, progress=False, cache_dir=out.parent.parent / "meshes")
-    build_flexbody(case, out, mesh_dir=mesh.directory, write_vtu=False)
-    return str(h5)
+    return str(cached_flexbody(load_case(case_path, sets), cache_dir=cache_dir)[1])
 
 
 def run_point(case_path: str, sets: list, point: dict, out_dir: str, body_h5: str,
@@ -124,7 +117,7 @@ def _compute(study, cases, out, ids, todo, rows, scheduler, workers, progress, m
             g = mesh_hash(cases[k])
             if g not in bodies:
                 bodies[g] = client.submit(build_body, str(study.case_path), sets,
-                                          str(out / "flexbodies" / g), key=f"flexbody-{g}")
+                                          str(out / "meshes"), key=f"flexbody-{g}")
             futures.append(client.submit(run_point, str(study.case_path), sets, point,
                                          str(out / "points" / ids[k]), bodies[g], study.t_end,
                                          study.render, key=f"point-{ids[k]}"))
