@@ -24,6 +24,15 @@ REGION_NAMES = {0: "unclassified", 1: "pocket_bottom", 2: "claw_root", 3: "claw_
                 4: "beam", 5: "back_ring"}
 
 
+def radial_directions(points) -> np.ndarray:
+    """(n, 3) unit radial vectors (0, y, z)/r about the X axis at points (n, 3)."""
+    x = np.asarray(points, dtype=float)
+    er = np.zeros_like(x)
+    r = np.hypot(x[:, 1], x[:, 2])
+    er[:, 1], er[:, 2] = x[:, 1] / r, x[:, 2] / r
+    return er
+
+
 @dataclass
 class FlexBody:
     # mesh (m) and stress-recovery nodes

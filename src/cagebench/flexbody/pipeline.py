@@ -222,7 +222,7 @@ def _claw_tip_radial(model, u):
     nodes = model.femesh.node_groups.get("claw_tips")
     if nodes is None or not len(nodes):
         return None
-    x = model.basis.mesh.doflocs[:, nodes]
-    er = x[1:] / np.linalg.norm(x[1:], axis=0)
-    U = u.reshape(-1, 3)[nodes].T
-    return float(1e6 * np.abs((U[1:] * er).sum(axis=0)).max())
+    from .body import radial_directions
+
+    er = radial_directions(model.basis.mesh.doflocs[:, nodes].T)
+    return float(1e6 * np.abs((u.reshape(-1, 3)[nodes] * er).sum(axis=1)).max())

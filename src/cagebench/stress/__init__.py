@@ -109,10 +109,9 @@ def claw_tip_radial(body, Q) -> np.ndarray:
     tips = body.surface_nodes[body.surface_regions == 3]
     if len(tips) == 0:
         return np.zeros(Q.shape[1])
-    x = body.nodes[tips]
-    er = np.zeros_like(x)
-    r = np.hypot(x[:, 1], x[:, 2])
-    er[:, 1], er[:, 2] = x[:, 1] / r, x[:, 2] / r
+    from cagebench.flexbody.body import radial_directions
+
+    er = radial_directions(body.nodes[tips])
     shapes = np.einsum("nci,nc->ni", body.mode_shapes[tips].astype(float), er)   # (n_tips, n)
     return np.abs(shapes @ Q).max(axis=0)
 
