@@ -7,7 +7,7 @@ STAMP  := $(VENV)/.installed
 CASE   ?= geometry/6208-crown-improved.toml
 DEMO   := results/demo
 
-.PHONY: install demo test bench mesh-study study seed-studies search search-tiny ccx-crosscheck a1-table strength-trends rebaseline clean-results
+.PHONY: install demo test bench mesh-study study seed-studies search search-tiny ccx-crosscheck a1-table strength-trends rebaseline throughput clean-results
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -73,6 +73,12 @@ strength-trends: $(STAMP)
 # per figure; writes tests/reference/regression.json and the render only with WRITE=1 (~3 min)
 rebaseline: $(STAMP)
 	$(BIN)/python benchmarks/rebaseline.py $(if $(WRITE),--write)
+
+# study throughput (docs/studies.md "Throughput"): the 162-point factorial of the four
+# structural parameters at 25 and 80 °C, 0.05 s each (long: about 1.5 h), or its first
+# POINTS=N points; SCALING=1: 8 points on 1 worker, then on 2, and the speed-up
+throughput: $(STAMP)
+	$(BIN)/python benchmarks/study_throughput.py $(if $(POINTS),--points $(POINTS)) $(if $(SCALING),--scaling)
 
 clean-results:
 	rm -rf results/demo

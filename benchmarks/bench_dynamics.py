@@ -30,7 +30,13 @@ def main(argv=None) -> int:
                     "instead of building the case's body")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help='config override, e.g. --set cage.pocket_model=\'"solid"\' (repeatable)')
+    ap.add_argument("--default-memory", action="store_true", help="leave numpy and glibc "
+                    "as they are (the CLI applies cagebench.core.memory.tune_memory)")
     args = ap.parse_args(argv)
+    if not args.default_memory:
+        from cagebench.core.memory import tune_memory
+
+        tune_memory()
     if args.flexible:
         return flexible(args)
 

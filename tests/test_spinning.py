@@ -61,6 +61,21 @@ def test_geometric_stiffness_of_a_uniform_stress_is_exact():
     V = 0.1 * 0.02 * 0.01
     assert v @ (K @ w) == pytest.approx(V * np.trace(B @ s0 @ C.T), rel=1e-10)
     assert abs(K @ np.tile([1.0, -2.0, 0.5], x.shape[1])).max() < 1e-6 * abs(K).max()  # translations
+    # the vectorised engine (the body build's) from the displacement itself: the same exact value
+    Kv = sp.kron(prestress_geometric_stiffness(mesh, u, STEEL["E"], STEEL["nu"]), sp.identity(3)).tocsr()
+    assert v @ (Kv @ w) == pytest.approx(V * np.trace(B @ s0 @ C.T), rel=1e-10)
+
+
+def test_vectorised_geometric_stiffness_is_scikit_fems():
+    """The batched element kernel against scikit-fem's bases and BilinearForm on a curved
+    mesh with a non-uniform prestress (the centrifugal one of a holed annulus)."""
+    femesh = fe_samples.annulus(0.02, 0.05, 0.004, 0.008, n_holes=4, hole_radius=0.004)
+    model = assemble_full_model(femesh, STEEL["E"], STEEL["nu"], STEEL["rho"])
+    u = model.solver.solve(model.centrifugal)
+    K = {e: prestress_geometric_stiffness(model.basis, u, STEEL["E"], STEEL["nu"], engine=e)
+         for e in ("vectorised", "skfem")}
+    model.free_memory()
+    assert abs(K["vectorised"] - K["skfem"]).max() < 1e-10 * abs(K["skfem"]).max()
 
 
 def test_centrifugal_prestress_does_not_depend_on_youngs_modulus():

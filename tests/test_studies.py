@@ -10,6 +10,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -110,6 +111,47 @@ def test_study_runs_on_dask_and_resumes(tmp_path):
     assert again["von_mises_max_mpa"] == before["von_mises_max_mpa"]       # deterministic
 
 
+def _dask(*args, cwd):
+    """A `dask` command-line process (the venv's entry point), its output kept out of the test's."""
+    exe = Path(sys.executable).with_name("dask")
+    return subprocess.Popen([str(exe), *map(str, args)], cwd=cwd, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, env={**os.environ, "PYTHONWARNINGS": "ignore"})
+
+
+def test_study_on_a_cluster_started_from_the_command_line(tmp_path):
+    """`dask scheduler` and two `dask worker` processes, as a user starts them, and the study
+    command pointed at them with --scheduler: every point finishes, on both workers."""
+    from dask.distributed import Client
+
+    info = tmp_path / "scheduler.json"
+    procs = [_dask("scheduler", "--scheduler-file", info, "--host", "127.0.0.1", "--port", "0",
+                   "--no-dashboard", cwd=tmp_path)]
+    try:
+        with time_limit(QUICK_S, "starting the cluster"):
+            while not info.is_file():
+                time.sleep(0.2)
+            procs += [_dask("worker", "--scheduler-file", info, "--nthreads", 1, "--memory-limit", 0,
+                            "--no-dashboard", "--local-directory", tmp_path / f"w{i}", cwd=tmp_path)
+                      for i in range(2)]
+            with Client(scheduler_file=str(info), timeout=60) as client:
+                client.wait_for_workers(2, timeout=QUICK_S)
+                workers = set(client.scheduler_info()["workers"])
+        f = tmp_path / "tiny.toml"
+        f.write_text(TINY)
+        out = tmp_path / "out"
+        r = cli("study", f, "--out", out, "--no-progress", "--scheduler",
+                json.loads(info.read_text())["address"])
+        assert r.returncode == 0, r.stderr
+        rows = [json.loads(p.read_text()) for p in sorted((out / "points").glob("*/result.json"))]
+        assert len(rows) == 2 and all(x["status"] == "done" for x in rows)
+        assert {x["worker"] for x in rows} == workers      # the two bodies, one per worker
+    finally:
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            p.wait(timeout=QUICK_S)
+
+
 def test_study_point_equals_a_direct_run(tmp_path):
     """The study's row of a point is what `simulate` gives for the same --set values."""
     from cagebench.config import load_case
@@ -122,12 +164,16 @@ def test_study_point_equals_a_direct_run(tmp_path):
     study = load_study(study_file)
     point = study.points[1]
     sets = overrides(point)
-    h5 = build_body(str(CASE), sets, str(tmp_path / "meshes"))
-    row = run_point(str(CASE), sets, point, str(tmp_path / "p"), h5, study.t_end, False)
+    built = build_body(str(CASE), sets, str(tmp_path / "meshes"))
+    row = run_point(str(CASE), sets, point, str(tmp_path / "p"), built, study.t_end, False)
     _, stress = simulate_with_stress(load_case(CASE, sets), None, t_end=study.t_end,
-                                     flexbody=h5, progress_bar=False)
+                                     flexbody=built["flexbody"], progress_bar=False)
     assert row["status"] == "done"
     assert row["von_mises_max_mpa"] == stress.summary["von_mises_max_mpa"]
+    # the row says where its wall time went: the body build's stages and the run's
+    t = row["timing_s"]
+    assert set(t) == {"mesh_s", "body_s", "body", "dynamics", "stress", "write"}
+    assert all(v >= 0 for v in t.values()) and sum(t.values()) <= row["elapsed_s"] + t["mesh_s"] + t["body_s"]
 
 
 def test_load_study_rejects_too_many_points(tmp_path):

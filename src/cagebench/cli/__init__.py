@@ -50,6 +50,9 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    from cagebench.core.memory import tune_memory
+
+    tune_memory()               # large arrays reused, not faulted in again (core.memory)
     argv = sys.argv[1:] if argv is None else list(argv)
     parser = build_parser()
     try:

@@ -23,7 +23,8 @@ import numpy as np
 import scipy.sparse as sp
 from skfem import Basis, BilinearForm, ElementTetP2
 
-from .assembly import elastic_basis, lame_parameters
+from .assembly import (_chunks, _element_nodes, _geometry, _reference, _scalar_csr, elastic_basis,
+                       lame_parameters)
 
 GEOMETRIC_INTORDER = 3
 
@@ -57,12 +58,35 @@ def geometric_stiffness_scalar(mesh, sigma, intorder: int = GEOMETRIC_INTORDER) 
 
 
 def prestress_geometric_stiffness(basis_or_mesh, u, E: float, nu: float,
-                                  intorder: int = GEOMETRIC_INTORDER) -> sp.csr_matrix:
+                                  intorder: int = GEOMETRIC_INTORDER,
+                                  engine: str = "vectorised") -> sp.csr_matrix:
     """K̂_σ of the stress of the P2 displacement u (n_dof,), e.g. the centrifugal
-    prestress per unit ω² (docs/model.md §6). The vector matrix is kron(K̂_σ, I₃)."""
+    prestress per unit ω² (docs/model.md §6). The vector matrix is kron(K̂_σ, I₃).
+
+    ``engine="vectorised"``: batched element products on fe.assembly's geometry kernel
+    (the stress and the form at the same quadrature points); ``"skfem"``: scikit-fem's
+    bases and BilinearForm (quadrature_stress, geometric_stiffness_scalar): the same
+    matrix, about 5× slower."""
     mesh = getattr(basis_or_mesh, "mesh", basis_or_mesh)
-    vb = elastic_basis(mesh, intorder=intorder)
-    return geometric_stiffness_scalar(mesh, quadrature_stress(vb, u, E, nu), intorder)
+    if engine == "skfem":
+        vb = elastic_basis(mesh, intorder=intorder)
+        return geometric_stiffness_scalar(mesh, quadrature_stress(vb, u, E, nu), intorder)
+    lam, mu = lame_parameters(E, nu)
+    nodes = _element_nodes(mesh)
+    _, W, _, dN = _reference(intorder)
+    U = np.asarray(u, dtype=float).reshape(-1, 3)
+    Ke = np.empty((len(nodes), 10, 10))
+    for c in _chunks(len(nodes)):
+        det, G = _geometry(mesh, nodes[c], dN)                # G[e, q, a, i] = ∂N_a/∂x_i
+        H = np.einsum("eak,eqai->eqki", U[nodes[c]], G)      # ∂u_k/∂x_i
+        eps = 0.5 * (H + H.transpose(0, 1, 3, 2))
+        sigma = 2 * mu * eps + lam * np.einsum("eqkk->eq", eps)[:, :, None, None] * np.eye(3)
+        SG = np.einsum("eqij,eqbj->eqbi", sigma, G)          # σ_ij ∂N_b/∂x_j
+        ne, nq = det.shape
+        A = (G * (det * W)[:, :, None, None]).transpose(0, 2, 1, 3).reshape(ne, 10, nq * 3)
+        Ke[c] = A @ SG.transpose(0, 2, 1, 3).reshape(ne, 10, nq * 3).transpose(0, 2, 1)
+    K = _scalar_csr(mesh, Ke)
+    return (0.5 * (K + K.T)).tocsr()
 
 
 def project_componentwise(scalar_matrix, Psi) -> np.ndarray:

@@ -40,20 +40,28 @@ def flexible_modes_arpack(model, n_modes: int = N_MODES, backend: str = "auto"):
     return freqs[6:], Phi[:, 6:]
 
 
-def _m_orthonormalise_against(W, Q, MQ, M, tol=1e-20):
-    """W made M-orthogonal to Q (two Gram–Schmidt passes) and M-orthonormal; directions
-    whose remaining M-norm² is below tol × their initial one (already in span Q) are dropped."""
-    W = W / np.sqrt(np.einsum("ik,ik->k", W, M @ W))
+def _m_orthonormalise_against(W, MW, Q, MQ, tol=1e-20):
+    """(W, MW) with W made M-orthogonal to Q (two Gram–Schmidt passes) and M-orthonormal;
+    directions whose remaining M-norm² is below tol × their initial one (already in span Q)
+    are dropped. MW = M W on entry is carried through the same column operations (MQ = M Q),
+    so no product with M is needed here."""
+    n = np.sqrt(np.einsum("ik,ik->k", W, MW))
+    W, MW = W / n, MW / n                           # copies: the updates below are in place
     for _ in range(2):
         if Q is not None:
-            W = W - Q @ (MQ.T @ W)
-    G = W.T @ (M @ W)
+            C = MQ.T @ W
+            W -= Q @ C
+            MW -= MQ @ C
+    G = W.T @ MW
     s, U = np.linalg.eigh(0.5 * (G + G.T))
     keep = s > tol
-    W = W @ (U[:, keep] / np.sqrt(s[keep]))
+    T = U[:, keep] / np.sqrt(s[keep])
+    W, MW = W @ T, MW @ T
     if Q is not None:                                     # one more pass after scaling up
-        W = W - Q @ (MQ.T @ W)
-    return W
+        C = MQ.T @ W
+        W -= Q @ C
+        MW -= MQ @ C
+    return W, MW
 
 
 def block_krylov_modes(model, start, n_modes: int = N_MODES, tol: float = MODE_TOL,
@@ -75,20 +83,25 @@ def block_krylov_modes(model, start, n_modes: int = N_MODES, tol: float = MODE_T
         rng = np.random.default_rng(0)
         extra = solver.solve(M @ rng.standard_normal((K.shape[0], block - start.shape[1])))
         start = np.hstack([start, extra])
-    Q0 = _m_orthonormalise_against(start, None, None, M)
+    Q0, MQ0 = _m_orthonormalise_against(start, M @ start, None, None)
     cap = Q0.shape[1] + max_blocks * block
-    Q, MQ, KQ = (np.empty((K.shape[0], cap)) for _ in range(3))   # filled column-wise
+    # filled column-wise; column-major, so that only the columns used are ever touched
+    # (fresh pages cost ~15 µs each on the CI machine, core.memory)
+    Q, MQ = (np.empty((K.shape[0], cap), order="F") for _ in range(2))
     m = Q0.shape[1]
-    Q[:, :m], MQ[:, :m], KQ[:, :m] = Q0, M @ Q0, K @ Q0
-    Kq, Mq = Q0.T @ KQ[:, :m], Q0.T @ MQ[:, :m]                   # grown block-wise below
+    Q[:, :m], MQ[:, :m] = Q0, MQ0
+    Kq, Mq = Q0.T @ (K @ Q0), Q0.T @ MQ0                          # grown block-wise below
     history = []
     for it in range(max_blocks):
         theta, Y = sla.eigh(0.5 * (Kq + Kq.T), 0.5 * (Mq + Mq.T))
         Yb = Y[:, :block]
         Phi = Q[:, :m] @ Yb
-        AP = solver.solve(MQ[:, :m] @ Yb)                        # A φ ≈ φ / θ
+        MPhi = MQ[:, :m] @ Yb
+        AP = solver.solve(MPhi)                                  # A φ ≈ φ / θ
+        MAP = M @ AP                    # the one product with M of the step (M R, then M W)
         R = AP[:, :n_modes] * theta[:n_modes] - Phi[:, :n_modes]
-        res = np.sqrt(np.einsum("ik,ik->k", R, M @ R))       # ‖θ A φ − φ‖_M, ‖φ‖_M = 1
+        MR = MAP[:, :n_modes] * theta[:n_modes] - MPhi[:, :n_modes]
+        res = np.sqrt(np.einsum("ik,ik->k", R, MR))          # ‖θ A φ − φ‖_M, ‖φ‖_M = 1
         history.append(float(res.max()))
         if res.max() < tol:
             freqs = np.sqrt(theta[:n_modes]) / (2 * np.pi)
@@ -96,11 +109,14 @@ def block_krylov_modes(model, start, n_modes: int = N_MODES, tol: float = MODE_T
                     "residual_history": history}
             space = {"Q": Q[:, :m], "MQ": MQ[:, :m], "Kq": Kq, "Mq": Mq, "Y": Y[:, :n_modes]}
             return freqs, Phi[:, :n_modes], info, space
-        W = _m_orthonormalise_against(AP, Q[:, :m], MQ[:, :m], M)
+        W, MW = _m_orthonormalise_against(AP, MAP, Q[:, :m], MQ[:, :m])
+        del AP, MAP, R, MR
         k = W.shape[1]
-        Q[:, m:m + k], MQ[:, m:m + k], KQ[:, m:m + k] = W, M @ W, K @ W
-        Kq = np.block([[Kq, Q[:, :m].T @ KQ[:, m:m + k]], [KQ[:, m:m + k].T @ Q[:, :m], W.T @ KQ[:, m:m + k]]])
-        Mq = np.block([[Mq, Q[:, :m].T @ MQ[:, m:m + k]], [MQ[:, m:m + k].T @ Q[:, :m], W.T @ MQ[:, m:m + k]]])
+        KW = K @ W
+        QKW, QMW = Q[:, :m].T @ KW, Q[:, :m].T @ MW
+        Kq = np.block([[Kq, QKW], [QKW.T, W.T @ KW]])
+        Mq = np.block([[Mq, QMW], [QMW.T, W.T @ MW]])
+        Q[:, m:m + k], MQ[:, m:m + k] = W, MW
         m += k
     raise RuntimeError(f"free-free modes: block Krylov iteration did not converge in {max_blocks} "
                        f"blocks (relative residuals {history} > {tol:.0e})")
@@ -143,12 +159,13 @@ def rotating_matrices(Psi, scalar_mass):
     return 0.5 * (S + S.T), 0.5 * (G - G.T)
 
 
-def stress_stiffening(model, Psi) -> np.ndarray:
+def stress_stiffening(model, Psi, u_cf1=None) -> np.ndarray:
     """K_σ1 = Ψᵀ K_σ(σ1) Ψ (n, n): geometric stiffness of the centrifugal prestress per
     unit ω², σ1 the stress of the inertia-relieved static response u_cf1 = K⁺ P f_cf1
-    (one more solve with the model's factor; fe.geometric; docs/model.md §6.5). At cage
-    speed ω the stiffness is Λ + ω² (K_σ1 − S)."""
-    u_cf1 = model.solver.solve(model.centrifugal)
+    (``static_modes``' last column, or one more solve with the model's factor;
+    fe.geometric; docs/model.md §6.5). At cage speed ω the stiffness is Λ + ω² (K_σ1 − S)."""
+    if u_cf1 is None:
+        u_cf1 = model.solver.solve(model.centrifugal)
     Ks = prestress_geometric_stiffness(model.basis, u_cf1, model.E, model.nu)
     return project_componentwise(Ks, Psi)
 
@@ -189,12 +206,13 @@ def reduce(model, n_modes: int = N_MODES, frequency_limit_hz: float = FREQUENCY_
         f_normal, Phi, info, space = block_krylov_modes(model, X, n_modes)
     with step("M-orthonormalise"):
         Psi, lam, n_dropped = ritz_in_space(space, X)
+        u_cf1 = X[:, -1].copy()                          # K⁺ P f_cf1 (static_modes)
         del Phi, X, space
         S, G = rotating_matrices(Psi, model.scalar_mass)
         c = Psi.T @ model.centrifugal
         P, Pc = pocket_maps(model, Psi)
     with step("stress stiffening"):
-        K_sigma1 = stress_stiffening(model, Psi)
+        K_sigma1 = stress_stiffening(model, Psi, u_cf1)
     with step("stress shapes"):
         shapes = stress_shapes(model, Psi)
     n = len(lam)

@@ -29,11 +29,11 @@ from cagebench.core.provenance import model_version, provenance
 from .crown import (BUILDER_VERSION, build_crown, claw_root_curves, classify_surfaces, element_quality,
                     generate, gmsh_session, set_size_fields)
 from .feasibility import CrownGeometry, check_crown, classify_region, crown_geometry
-from .mass import MassProperties, cage_mass_properties, crown_mass_properties
+from .mass import MassProperties, axial_length, cage_mass_properties, crown_mass_properties
 
 __all__ = ["mesh_case", "CageMesh", "mesh_hash", "check_crown", "crown_geometry", "CrownGeometry",
            "classify_region", "SURFACE_CODES", "default_cache_dir", "BUILDER_VERSION", "load_geometry",
-           "MassProperties", "cage_mass_properties", "crown_mass_properties",
+           "MassProperties", "axial_length", "cage_mass_properties", "crown_mass_properties",
            "GMSH_TO_VTK_TET10"]
 
 # point-data "surface_group" codes in cage.vtu (pockets carry their own index in "pocket")

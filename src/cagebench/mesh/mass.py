@@ -57,10 +57,20 @@ def cage_mass_properties(case) -> MassProperties:
                           inertia=((ix, 0.0, 0.0), (0.0, it, 0.0), (0.0, 0.0, it)))
 
 
+def axial_length(case) -> float:
+    """Axial length of the cage (m), as ``cage_mass_properties`` has it, without the solid:
+    crown, back face to claw tips; window, the cage width."""
+    if case.cage.type == "crown":
+        g = crown_geometry(case)
+        return (g.claw_length - g.x_back) * MM
+    return case.cage.width
+
+
 @functools.lru_cache(maxsize=64)
 def crown_mass_properties(geometry: CrownGeometry) -> MassProperties:
     """MassProperties of a crown cage (geometry in mm, the result in m) from the
-    OpenCASCADE solid (crown.cad_mass_properties, ~0.1 s, cached)."""
+    OpenCASCADE solid (crown.cad_mass_properties: 0.1 s without fillets, ~4 s with
+    them at the 6208; cached in the process)."""
     from .crown import cad_mass_properties
 
     volume, centre, inertia = cad_mass_properties(geometry)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import time
 from pathlib import Path
 
 import numpy as np
@@ -24,7 +25,7 @@ from cagebench.dynamics.thermal import check_clearances, clearances
 from cagebench.flexbody.io import read_flexbody
 from cagebench.flexbody.pipeline import build_flexbody
 from cagebench.flexbody.temperature import flexbody_at_temperature
-from cagebench.mesh import cage_mass_properties, check_crown, crown_geometry
+from cagebench.mesh import axial_length, cage_mass_properties, check_crown, crown_geometry
 from cagebench.mesh.guide import guide_band
 from cagebench.mesh.pocket import pocket_geometry, pocket_play
 from cagebench.stress import (cage_stress, plot_history, render_envelope, verdict, write_stress,
@@ -78,11 +79,10 @@ def rigid_cage(case, flexbody=None) -> RigidCage:
     (mesh.guide.guide_band: the material of the guide cylinder, interrupted by pockets,
     claws and relief cuts) for the land film."""
     c = case.cage
-    props = cage_mass_properties(case)
     if flexbody is not None:
-        body = RigidCage.from_flexbody(flexbody, props.axial_length)
+        body = RigidCage.from_flexbody(flexbody, axial_length(case))
     else:
-        body = RigidCage.from_mass_properties(props, case.materials.cage.density)
+        body = RigidCage.from_mass_properties(cage_mass_properties(case), case.materials.cage.density)
     if c.type == "crown" and c.guidance != "ball":
         body = dataclasses.replace(body, guide=guide_band(crown_geometry(case)))
     return body
@@ -152,6 +152,7 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
     T = case.operating.temperature_c
     mat = case.materials.cage
     out = Path(out_dir) if out_dir is not None else None
+    clock = _Clock()
     if flexbody is None and mesh_dir is None and not mat.poisson_varies:
         body, _ = cached_flexbody(case, progress=progress_bar)
     elif flexbody is None:
@@ -165,6 +166,7 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
         body = flexbody_at_temperature(body, mat, T)
     zeta = case.simulation.modal_damping                     # ζ of the cage modes (config)
     body = dataclasses.replace(body, damping_ratio=np.full(body.n_coordinates, zeta))
+    clock.lap("body")
     failure = None
     try:
         res = dynamics_run.simulate(case, rigid_cage(case, body), out, t_end, flexbody=body,
@@ -173,6 +175,7 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
         if e.results is None or len(e.results.t) < 2:
             raise
         failure, res = e, e.results
+    clock.lap("dynamics")
     with tqdm(total=1.0, desc="cage stress", disable=not progress_bar, leave=False,
               bar_format="{l_bar}{bar}| {n:.0%} [{elapsed}<{remaining}]") as bar:
         def progress(fraction):
@@ -185,18 +188,35 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
     if failure is not None:
         stress.summary.update(partial=True, t_reached_s=failure.t_reached,
                               failure=failure.what)
+    clock.lap("stress")
     if out is not None:
         write_stress(stress, body, out, case)
         if (render if series is None else series):
             write_stress_series(stress, body, out)
-        _merge_summary(out / "summary.json", stress.summary)
         if render:
             render_envelope(stress, body, out / "stress.png")
             plot_history(stress, res, out / "stress_history.png")
+    clock.lap("write")
+    res.summary["timing_s"] = clock.laps
+    if out is not None:
+        _merge_summary(out / "summary.json", {"cage_strength": stress.summary,
+                                              "timing_s": clock.laps})
     if failure is not None:
         raise failure
     res.summary["cage_strength"] = stress.summary
     return res, stress
+
+
+class _Clock:
+    """Wall seconds of the stages of a run (``laps``: name -> s, in order)."""
+
+    def __init__(self):
+        self.laps, self._t = {}, time.perf_counter()
+
+    def lap(self, name: str):
+        t = time.perf_counter()
+        self.laps[name] = round(t - self._t, 3)
+        self._t = t
 
 
 def sharp_edge_note(case) -> dict:
@@ -214,7 +234,8 @@ def sharp_edge_note(case) -> dict:
     return {"sharp_edges": sharp, "sharp_edges_note": note}
 
 
-def _merge_summary(path: Path, strength: dict):
+def _merge_summary(path: Path, entries: dict):
+    """summary.json with ``entries`` (key -> value) added."""
     data = json.loads(path.read_text()) if path.is_file() else {}
-    data["cage_strength"] = strength
+    data.update(entries)
     write_text(path, json.dumps(data, indent=1, default=float) + "\n")

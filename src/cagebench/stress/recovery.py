@@ -104,6 +104,18 @@ def von_mises_at(stress_shapes, Q, nodes, samples) -> np.ndarray:
     return out
 
 
+def thread_budget() -> int:
+    """Threads for the recovery: the cores, at most 2, and at most OMP_NUM_THREADS where it
+    is set (a Dask worker sets it to its own thread count: two workers on two cores then
+    do not run four recovery threads)."""
+    n = min(2, os.cpu_count() or 1)
+    try:
+        n = min(n, int(os.environ["OMP_NUM_THREADS"]))
+    except (KeyError, ValueError):
+        pass
+    return max(1, n)
+
+
 def single_threaded_blas():
     """Context: BLAS on one thread. OpenBLAS's own threads on the products of the stress
     recovery spin when other jobs hold the cores: up to 20x slower (measured on 2 cores)."""
@@ -114,7 +126,7 @@ def von_mises_extremes(stress_shapes, Q, window_start: int = 0, progress=None, t
     """σ_vm extremes over the surface nodes of the stress shapes (n_s, 6, n) for the
     history Q (n, n_t): (envelope (n_s,) max over samples ≥ window_start, its sample
     (n_s,), surface maximum at every sample (n_t,)), Pa. Node tiles are shared out over
-    ``threads`` workers (default: the cores, at most 2; BLAS and the compiled reduction
+    ``threads`` workers (default ``thread_budget``; BLAS and the compiled reduction
     release the GIL)."""
     Q = np.asarray(Q, dtype=np.float64).reshape(np.shape(stress_shapes)[2], -1)
     q_mean = Q.mean(axis=1)
@@ -126,7 +138,7 @@ def von_mises_extremes(stress_shapes, Q, window_start: int = 0, progress=None, t
     env2 = np.full(n_s, -1.0)
     when = np.full(n_s, window_start, dtype=np.int64)
     blocks = range(0, n_s, TILE_NODES)
-    threads = threads or max(1, min(2, os.cpu_count() or 1))
+    threads = threads or thread_budget()
     parts = [(np.zeros(n_t), np.zeros(n_t, dtype=np.int64)) for _ in range(threads)]
     done = [0]                                              # per worker: max over nodes, node
 

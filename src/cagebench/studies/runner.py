@@ -42,44 +42,72 @@ def point_identity(case, t_end: float, render: bool) -> dict:
 
 
 # ---------------------------------------------------------------- tasks (run on workers)
-def build_body(case_path: str, sets: list, cache_dir: str) -> str:
+def build_body(case_path: str, sets: list, cache_dir: str) -> dict:
     """flexbody.h5 of the point's geometry at the material's reference temperature, in
-    the study's mesh cache (``pipeline.caches.cached_flexbody``)."""
+    the study's mesh cache (``pipeline.caches.cached_flexbody``): {"flexbody": path,
+    "mesh_s": wall seconds meshing, "body_s": building the body} (0 for a cached one)."""
     from cagebench.config import load_case
-    from cagebench.pipeline.caches import cached_flexbody
+    from cagebench.core.memory import tune_memory
+    from cagebench.pipeline.caches import cached_flexbody, cached_mesh
 
-    return str(cached_flexbody(load_case(case_path, sets), cache_dir=cache_dir)[1])
+    tune_memory()
+    case = load_case(case_path, sets)
+    t0 = time.perf_counter()
+    cached_mesh(case, cache_dir=cache_dir)
+    t1 = time.perf_counter()
+    path = cached_flexbody(case, cache_dir=cache_dir)[1]
+    return {"flexbody": str(path), "mesh_s": round(t1 - t0, 2),
+            "body_s": round(time.perf_counter() - t1, 2)}
 
 
-def run_point(case_path: str, sets: list, point: dict, out_dir: str, body_h5: str,
-              t_end: float, render: bool) -> dict:
+def run_point(case_path: str, sets: list, point: dict, out_dir: str, body, t_end: float,
+              render: bool) -> dict:
     """Flexible-cage run + stress of one point into an emptied ``out_dir`` (no file of an
     earlier computation stays); writes result.json last, with the point's identity and
-    provenance. Never raises: a failure is a row with status "failed" and the error."""
+    provenance. ``body``: build_body's record or a flexbody.h5 path. The row holds the
+    wall seconds of the run's stages (``timing_s``: body, dynamics, stress, write; and the
+    body build's mesh_s, body_s). Never raises: a failure is a row with status "failed"
+    and the error."""
     from cagebench.core.atomic import write_text
+    from cagebench.core.memory import tune_memory
     from cagebench.core.provenance import provenance
     from cagebench.config import load_case
     from cagebench.pipeline import simulate_with_stress
 
+    tune_memory()
     out = Path(out_dir)
     _empty(out)
+    built = body if isinstance(body, dict) else {"flexbody": str(body)}
     row = {"id": out.name, **point}
     t0 = time.perf_counter()
     try:
         case = load_case(case_path, sets)
         row.update(identity=point_identity(case, t_end, render),
                    provenance=provenance(case, t_end_s=t_end, render=render))
-        res, stress = simulate_with_stress(case, out, t_end=t_end, flexbody=body_h5,
+        res, stress = simulate_with_stress(case, out, t_end=t_end, flexbody=built["flexbody"],
                                            progress_bar=False, render=render)
         row.update({k: stress.summary[k] for k in OUTPUTS})
         row.update({k: res.summary.get(k) for k in RUN_OUTPUTS})
         row["status"] = "done"
+        row["timing_s"] = {**{k: built[k] for k in ("mesh_s", "body_s") if k in built},
+                           **res.summary.get("timing_s", {})}
+        row["worker"] = _worker_address()
     except Exception as e:                       # keep going: the row says what failed
         row.update(status="failed", error=f"{type(e).__name__}: {e}",
                    traceback=traceback.format_exc(limit=5))
     row["elapsed_s"] = round(time.perf_counter() - t0, 2)
     write_text(out / "result.json", json.dumps(row, indent=1, default=float) + "\n")
     return row
+
+
+def _worker_address():
+    """The Dask worker running this task (its address), None outside a worker."""
+    try:
+        from dask.distributed import get_worker
+
+        return get_worker().address
+    except (ImportError, ValueError):
+        return None
 
 
 def _empty(out: Path):
@@ -260,7 +288,7 @@ def write_table(rows: list, out: Path, provenance: dict | None = None):
     from cagebench.core.atomic import atomic_path
 
     text = json.dumps(provenance, indent=1, sort_keys=True, default=str) if provenance else None
-    rows = [{k: v for k, v in r.items() if k not in ("traceback", "identity", "provenance")}
+    rows = [{k: v for k, v in r.items() if k not in ("traceback", "identity", "provenance", "timing_s", "worker")}
             for r in rows]
     columns = list(dict.fromkeys(k for r in rows for k in r))
     table = pa.Table.from_pylist([{c: r.get(c) for c in columns} for r in rows])
