@@ -5,7 +5,7 @@ numpy asks the kernel for transparent huge pages (madvise) on every array of 4 M
 Where the kernel's THP defrag setting is "madvise" (the 2-core CI machine, a Firecracker
 VM, has it) a fault in such a region compacts memory synchronously once the process has
 used and freed a few GB: filling a new 730 MB array took 3.4 s in the flexible-body build
-against 0.24 s without the advice, and the body build spent 15 s of its 55 s there.
+against 0.24 s without the advice.
 Besides, glibc serves every block above its mmap threshold (at most 32 MB) with a fresh
 mmap and unmaps it when freed, so each large temporary is faulted in again. ``tune_memory``
 turns numpy's advice off (numpy's own switch, as NUMPY_MADVISE_HUGEPAGE=0 does) and raises

@@ -47,7 +47,8 @@ def cached_flexbody(case, progress: bool = False, cache_dir=None):
     """The case's FlexBody at the reference temperature, from the mesher's cache.
 
     The body is stored next to its cached mesh as ``flexbody-<key>.h5`` (``flexbody_key``):
-    the first call builds it (~20 s at the production mesh), later ones read it (~1 s).
+    the first call builds it (~30 s at the production mesh, 292 k DOF), later ones read it
+    (~0.2 s).
     ``cache_dir``: the mesher's cache directory (default ./meshes).
     Returns (FlexBody, path)."""
     from cagebench.flexbody.io import read_flexbody, write_flexbody
