@@ -45,6 +45,20 @@ def factorial_study(n_points: int, t_end: float):
     return dataclasses.replace(study, points=study.points[:n_points])
 
 
+def warm_up(out: Path):
+    """One tiny point (coarse mesh, no fillets, 0.1 ms) through run_study on one worker: the
+    numba cache of the dynamics is compiled (~40 s after a source change) before timing."""
+    from cagebench.studies import make_study, run_study
+
+    tiny = make_study(str(CASE), {"cage.pocket_clearance_mm": [0.23]}, t_end_s=1e-4, plots=[],
+                      fixed=["mesh.size_mm=3.0", "mesh.refine_size_mm=1.5",
+                             "cage.claw_root_fillet_mm=0.0", "cage.edge_fillet_mm=0.0"])
+    shutil.rmtree(out, ignore_errors=True)
+    t0 = time.perf_counter()
+    run_study(tiny, out, workers=1, progress=False)
+    print(f"warm-up (numba cache, imports): {time.perf_counter() - t0:.0f} s, not counted")
+
+
 def run(study, out: Path, workers: int, scheduler=None) -> dict:
     """Run ``study`` into a fresh ``out``; the measured figures."""
     from cagebench.studies import run_study
@@ -101,6 +115,7 @@ def main(argv=None) -> int:
     os.environ.setdefault("PYTHONWARNINGS", "ignore")
     n = args.points or (8 if args.scaling else 162)
     study = factorial_study(n, args.t_end)
+    warm_up(args.out / "warm-up")
     print(f"load average before: {os.getloadavg()}")
     if args.scaling:
         one = run(study, args.out / "one-worker", 1)
