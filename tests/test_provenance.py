@@ -113,6 +113,11 @@ def test_mesh_and_body_keys_follow_what_they_depend_on():
         assert m == ref[0] and b != ref[1], body_only
     m, b = keys("materials.cage.density_kg_m3=1500")
     assert m != ref[0] and b != ref[1]
+    # ν(T): the body cannot be scaled, so each operating temperature has its own (not speed)
+    nu_T = "materials.cage.poisson_ratio=[[25.0, 0.42], [80.0, 0.44]]"
+    hot = keys(nu_T, "operating.temperature_c=80")
+    assert hot[0] == ref[0] and hot[1] != keys(nu_T)[1]
+    assert keys(nu_T, "operating.temperature_c=80", "operating.inner_speed_rpm=20000") == hot
 
 
 def test_identity_is_the_resolved_case(tmp_path):

@@ -176,6 +176,25 @@ def test_study_point_equals_a_direct_run(tmp_path):
     assert all(v >= 0 for v in t.values()) and sum(t.values()) <= row["elapsed_s"] + t["mesh_s"] + t["body_s"]
 
 
+def test_a_poisson_ratio_varying_with_temperature_gets_a_body_at_each_temperature(tmp_path):
+    """ν(T) cannot be scaled from the reference temperature: the study's body of a point at
+    80 °C is built at 80 °C with ν(80 °C), and the point runs (it failed at scaling before)."""
+    from cagebench.config import load_case
+    from cagebench.flexbody.io import read_flexbody
+    from cagebench.studies.runner import build_body, run_point
+
+    sets = ["operating.temperature_c=80", "materials.cage.poisson_ratio=[[25.0, 0.42], [80.0, 0.44]]",
+            "mesh.size_mm=3.0", "mesh.refine_size_mm=1.5", "cage.claw_root_fillet_mm=0.0",
+            "cage.edge_fillet_mm=0.0"]
+    built = build_body(str(CASE), sets, str(tmp_path / "meshes"))
+    body = read_flexbody(built["flexbody"])
+    mat = load_case(CASE, sets).materials.cage
+    assert body.temperature_c == 80.0 and body.poisson_ratio == pytest.approx(0.44)
+    assert body.youngs_modulus == pytest.approx(mat.youngs_modulus(80.0))
+    row = run_point(str(CASE), sets, {}, str(tmp_path / "p"), built, 0.0005, False)
+    assert row["status"] == "done", row.get("error")
+
+
 def test_load_study_rejects_too_many_points(tmp_path):
     f = tmp_path / "big.toml"
     levels = list(range(101))

@@ -153,7 +153,7 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
     mat = case.materials.cage
     out = Path(out_dir) if out_dir is not None else None
     clock = _Clock()
-    if flexbody is None and mesh_dir is None and not mat.poisson_varies:
+    if flexbody is None and mesh_dir is None:
         body, _ = cached_flexbody(case, progress=progress_bar)
     elif flexbody is None:
         body, _ = build_flexbody(case, temperature_c=T, mesh_dir=mesh_dir,

@@ -16,21 +16,29 @@ def cached_mesh(case, progress: bool = False, cache_dir=None, **options):
     return mesh_case(case, progress=progress, cache_dir=cache_dir, **options)
 
 
+def body_temperature(case) -> float:
+    """The temperature (°C) the case's cached body is built at: the cage material's
+    reference temperature, where each run scales the body to its own E(T); or, if ν varies
+    with temperature (the basis itself changes, flexbody.temperature), the operating one."""
+    mat = case.materials.cage
+    return case.operating.temperature_c if mat.poisson_varies else mat.reference_temperature_c
+
+
 def flexbody_key(case) -> str:
     """What the cached body depends on beyond its mesh (12 hex digits of a sha256): the
-    cage material at the reference temperature — the first row of its E(T) table, E_ref
-    and T_ref, ν there and the density — the basis defaults and the model version of the
-    flexible-body stage (core.provenance: mesher, FE, reduction). Not the operating
-    point: each run scales the body from E_ref to its own E(T) (docs/model.md §8), so
-    points differing in speed, temperature, the rest of the E(T) table or the allowable
-    stress share one body."""
+    cage material at ``body_temperature`` — E and ν there, that temperature — the density,
+    the basis defaults and the model version of the flexible-body stage (core.provenance:
+    mesher, FE, reduction). Not the operating point: with ν constant each run scales the
+    body from E_ref to its own E(T) (docs/model.md §8), so points differing in speed,
+    temperature, the rest of the E(T) table or the allowable stress share one body; with
+    ν(T) each operating temperature has its own."""
     from cagebench.core.provenance import digest, model_version
     from cagebench.flexbody.reduction import DAMPING_RATIO, FREQUENCY_LIMIT_HZ, N_MODES
 
     mat = case.materials.cage
-    T_ref = mat.reference_temperature_c
-    return digest(dict(youngs_modulus_ref=mat.youngs_modulus_ref, reference_temperature_c=T_ref,
-                       poisson_ratio_ref=mat.poisson_ratio(T_ref), density=mat.density,
+    T = body_temperature(case)
+    return digest(dict(youngs_modulus=mat.youngs_modulus(T), temperature_c=T,
+                       poisson_ratio=mat.poisson_ratio(T), density=mat.density,
                        n_modes=N_MODES, limit=FREQUENCY_LIMIT_HZ, damping=DAMPING_RATIO,
                        model=model_version("flexbody")))[:12]
 
@@ -44,7 +52,8 @@ def body_key(case) -> str:
 
 
 def cached_flexbody(case, progress: bool = False, cache_dir=None):
-    """The case's FlexBody at the reference temperature, from the mesher's cache.
+    """The case's FlexBody at ``body_temperature`` (the reference temperature unless ν
+    varies with T), from the mesher's cache.
 
     The body is stored next to its cached mesh as ``flexbody-<key>.h5`` (``flexbody_key``):
     the first call builds it (~30 s at the production mesh, 292 k DOF), later ones read it
@@ -61,7 +70,8 @@ def cached_flexbody(case, progress: bool = False, cache_dir=None):
             return read_flexbody(path), path
         except Exception:                          # unreadable or corrupt: rebuild over it
             pass
-    body, _ = build_flexbody(mesh, material=case.materials.cage, name=case.name,
-                             progress=progress, write_vtu=False)
+    mat = case.materials.cage
+    body, _ = build_flexbody(mesh, material=mat, name=case.name, progress=progress, write_vtu=False,
+                             temperature_c=body_temperature(case) if mat.poisson_varies else None)
     write_flexbody(body, path, material=case.materials.cage, case=case)      # atomic
     return body, path

@@ -43,8 +43,9 @@ def point_identity(case, t_end: float, render: bool) -> dict:
 
 # ---------------------------------------------------------------- tasks (run on workers)
 def build_body(case_path: str, sets: list, cache_dir: str) -> dict:
-    """flexbody.h5 of the point's geometry at the material's reference temperature, in
-    the study's mesh cache (``pipeline.caches.cached_flexbody``): {"flexbody": path,
+    """flexbody.h5 of the point's geometry at the material's reference temperature (at the
+    point's own if ν varies with T: ``pipeline.caches.body_temperature``), in the study's
+    mesh cache (``pipeline.caches.cached_flexbody``): {"flexbody": path,
     "mesh_s": wall seconds meshing, "body_s": building the body} (0 for a cached one)."""
     from cagebench.config import load_case
     from cagebench.core.memory import tune_memory
