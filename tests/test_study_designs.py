@@ -316,3 +316,15 @@ def test_one_at_a_time_study_runs_its_points(tmp_path, scheduler, stand_in_runs)
         [pytest.approx((0.23, 26000.0)), pytest.approx((0.30, 26000.0)), pytest.approx((0.23, 22000.0))]
     assert [p.name for p in write_plots(study, table, tmp_path / "out")] == ["one_at_a_time.png"]
     assert is_png(tmp_path / "out" / "one_at_a_time.png")
+
+
+def test_main_effects_plot_has_a_panel_per_varied_parameter_only():
+    """A parameter with one level (a fixed value given as a list) has no effect to draw."""
+    from cagebench.studies import main_effects_plot, make_study
+
+    study = make_study(IMPROVED, {"cage.pocket_clearance_mm": [0.23, 0.30], "mesh.size_mm": [3.0]})
+    table = [dict(p, status="done", von_mises_max_mpa=40.0 + i, claw_deformation_max_um=200.0)
+             for i, p in enumerate(study.points)]
+    fig = main_effects_plot(study, table)
+    assert [ax.get_xlabel() for ax in fig.axes] == ["cage.pocket_clearance_mm"] * 2
+    assert list(fig.axes[0].lines[0].get_ydata()) == [40.0, 41.0]       # the mean at each level

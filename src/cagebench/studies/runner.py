@@ -311,8 +311,9 @@ def write_table(rows: list, out: Path, provenance: dict | None = None):
 def main_effects_plot(study: Study, table, path=None, outputs=("von_mises_max_mpa",
                                                                "claw_deformation_max_um")):
     """Figure: each output's mean over the points at each level (full factorial) or against
-    each parameter (scatter, latin hypercube); ``table`` a DataFrame or rows. Returns the
-    matplotlib Figure; writes it to ``path`` (PNG) if given."""
+    each parameter (scatter, latin hypercube); ``table`` a DataFrame or rows. A parameter
+    given a single level (a fixed value) has no effect to show and gets no panel. Returns
+    the matplotlib Figure; writes it to ``path`` (PNG) if given."""
     import numpy as np
 
     from cagebench.core.render import new_figure, save_figure
@@ -320,7 +321,8 @@ def main_effects_plot(study: Study, table, path=None, outputs=("von_mises_max_mp
     from .plots import finished
 
     done = finished(table)
-    keys = study.keys
+    keys = [k for k, v in study.parameters.items() if isinstance(v, tuple) or len(v) > 1]
+    keys = keys or study.keys
     fig = new_figure(figsize=(3.4 * len(keys), 2.8 * len(outputs)))
     axes = fig.subplots(len(outputs), len(keys), squeeze=False)
     for i, o in enumerate(outputs):
