@@ -33,19 +33,19 @@ def test_figures_match_the_baseline(spec, coarse_run):
 
 
 def test_a_change_beyond_tolerance_fails_naming_the_figure():
-    """The comparison itself, on the stored record: a peak 1.5 % higher fails with the
+    """The comparison itself, on the stored record: a peak 2.5 % higher fails with the
     figure, both values and the re-baselining command; on another mesh it passes at the
     wider tolerance; the unchanged record passes."""
     spec = R.CASES[0]
     old = BASELINE["cases"][spec.name]
     assert all(r.ok for r in R.compare(spec, old, old))
     moved = {**old, "figures": {**old["figures"],
-                                "von_mises_max_mpa": 1.015 * old["figures"]["von_mises_max_mpa"]}}
+                                "von_mises_max_mpa": 1.025 * old["figures"]["von_mises_max_mpa"]}}
     bad = [r for r in R.compare(spec, old, moved) if not r.ok]
     assert [r.key for r in bad] == ["von_mises_max_mpa"]
     text = bad[0].message()
     assert "von_mises_max_mpa" in text and f"{old['figures']['von_mises_max_mpa']!r}" in text
-    assert "+1.500 %" in text and "tolerance 1 %" in text
+    assert "+2.500 %" in text and "tolerance 2 %" in text
     other = {**moved, "mesh": {**old["mesh"], "n_nodes": old["mesh"]["n_nodes"] + 1}}
     assert all(r.ok for r in R.compare(spec, old, other))
     assert R.REBASELINE in R.mesh_note(old, other)

@@ -173,7 +173,8 @@ def test_study_point_equals_a_direct_run(tmp_path):
     # the row says where its wall time went: the body build's stages and the run's
     t = row["timing_s"]
     assert set(t) == {"mesh_s", "body_s", "body", "dynamics", "stress", "write"}
-    assert all(v >= 0 for v in t.values()) and sum(t.values()) <= row["elapsed_s"] + t["mesh_s"] + t["body_s"]
+    run_stages = sum(v for k, v in t.items() if k not in ("mesh_s", "body_s"))
+    assert all(v >= 0 for v in t.values()) and run_stages <= row["elapsed_s"] + 0.05   # rounding
 
 
 def test_a_poisson_ratio_varying_with_temperature_gets_a_body_at_each_temperature(tmp_path):
