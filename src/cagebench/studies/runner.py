@@ -48,10 +48,8 @@ def build_body(case_path: str, sets: list, cache_dir: str) -> dict:
     mesh cache (``pipeline.caches.cached_flexbody``): {"flexbody": path,
     "mesh_s": wall seconds meshing, "body_s": building the body} (0 for a cached one)."""
     from cagebench.config import load_case
-    from cagebench.core.memory import tune_memory
     from cagebench.pipeline.caches import cached_flexbody, cached_mesh
 
-    tune_memory()
     case = load_case(case_path, sets)
     t0 = time.perf_counter()
     cached_mesh(case, cache_dir=cache_dir)
@@ -70,12 +68,10 @@ def run_point(case_path: str, sets: list, point: dict, out_dir: str, body, t_end
     body build's mesh_s, body_s). Never raises: a failure is a row with status "failed"
     and the error."""
     from cagebench.core.atomic import write_text
-    from cagebench.core.memory import tune_memory
     from cagebench.core.provenance import provenance
     from cagebench.config import load_case
     from cagebench.pipeline import simulate_with_stress
 
-    tune_memory()
     out = Path(out_dir)
     _empty(out)
     built = body if isinstance(body, dict) else {"flexbody": str(body)}
@@ -240,9 +236,12 @@ def _compute(study, cases, out, ids, todo, rows, scheduler, workers, progress, r
     if scheduler:
         client, cluster = Client(scheduler), None
     else:
+        from cagebench.core.memory import tune_memory
+
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                dashboard_address=None, memory_limit=0)
         client = Client(cluster)
+        client.run(tune_memory)          # our own worker processes only (core.memory)
     try:
         bodies = {}
         futures = []
