@@ -51,6 +51,11 @@ def _cluster_arguments(p):
                    help="a running Dask scheduler, e.g. tcp://10.0.0.5:8786 (default: local cluster)")
 
 
+def _cluster_options(args) -> dict:
+    """run_study's and optimize's keywords from ``_cluster_arguments`` and --no-progress."""
+    return dict(scheduler=args.scheduler, workers=args.workers, progress=not args.no_progress)
+
+
 def run_study_command(_case, args) -> int:
     from cagebench.studies import check_points, load_study, lowest_stress, run_study, write_plots
 
@@ -64,8 +69,7 @@ def run_study_command(_case, args) -> int:
               f"{', '.join(study.plots)})")
         return 0
     out = output_dir("--out", args.out)
-    table = run_study(study, out, scheduler=args.scheduler, workers=args.workers,
-                      progress=not args.no_progress)
+    table = run_study(study, out, **_cluster_options(args))
     plots = write_plots(study, table, out)
     failed = table[table["status"] != "done"].to_dict("records")
     print(json.dumps(dict(points=len(table), failed=len(failed), lowest_stress=lowest_stress(table)),
@@ -90,8 +94,7 @@ def run_optimize_command(_case, args) -> int:
               f"{opt.iterations} x {opt.batch}, minimising {opt.objective}")
         return 0
     out = output_dir("--out", args.out)
-    summary = optimize(opt, out, scheduler=args.scheduler, workers=args.workers,
-                       progress=not args.no_progress)
+    summary = optimize(opt, out, **_cluster_options(args))
     print(json.dumps({k: summary[k] for k in ("design", "verification", "references", "evaluations",
                                               "failed", "rejected_candidates")}, indent=1, default=float))
     for ref in summary["references"]:

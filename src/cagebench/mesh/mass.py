@@ -53,7 +53,7 @@ def cage_mass_properties(case) -> MassProperties:
     volume = max(v_ring - b.n_balls * v_pocket, 0.2 * v_ring)
     ix = 0.5 * volume * (ri * ri + ro * ro)                # thick annulus of that volume
     it = volume * (3 * (ri * ri + ro * ro) + c.width ** 2) / 12.0
-    return MassProperties(volume=volume, centre=(0.0, 0.0, 0.0), axial_length=c.width,
+    return MassProperties(volume=volume, centre=(0.0, 0.0, 0.0), axial_length=axial_length(case),
                           inertia=((ix, 0.0, 0.0), (0.0, it, 0.0), (0.0, 0.0, it)))
 
 
@@ -61,9 +61,13 @@ def axial_length(case) -> float:
     """Axial length of the cage (m), as ``cage_mass_properties`` has it, without the solid:
     crown, back face to claw tips; window, the cage width."""
     if case.cage.type == "crown":
-        g = crown_geometry(case)
-        return (g.claw_length - g.x_back) * MM
+        return crown_axial_length(crown_geometry(case))
     return case.cage.width
+
+
+def crown_axial_length(geometry: CrownGeometry) -> float:
+    """Back face to claw tips (m) of a crown cage (geometry in mm)."""
+    return (geometry.claw_length - geometry.x_back) * MM
 
 
 @functools.lru_cache(maxsize=64)
@@ -76,5 +80,5 @@ def crown_mass_properties(geometry: CrownGeometry) -> MassProperties:
     volume, centre, inertia = cad_mass_properties(geometry)
     return MassProperties(volume=volume * 1e-9,            # mm³ -> m³ (1e-9, not MM**3: bit for bit)
                           centre=tuple(float(v) * MM for v in centre),
-                          axial_length=(geometry.claw_length - geometry.x_back) * MM,
+                          axial_length=crown_axial_length(geometry),
                           inertia=tuple(tuple(float(v) * 1e-15 for v in row) for row in inertia))
