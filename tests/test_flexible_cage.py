@@ -283,6 +283,20 @@ def test_flexible_run_writes_the_cage_stress(cage, tmp_path):
     assert res.pocket_normal_force.max() < 500.0      # no runaway (rigid cage: ~100 N)
 
 
+def test_flexible_run_with_stress_on_the_true_pocket(cage, tmp_path):
+    """simulate_with_stress (the simulate command's path) with cage.pocket_model = "solid":
+    the run gets the crown pocket's geometry (it raised for want of it before) and its
+    pocket forces are those of the true pocket, not the sphere's."""
+    from cagebench.pipeline import simulate_with_stress
+
+    _, _, body = cage
+    solid = load_case(IMPROVED, COARSE + ['cage.pocket_model="solid"'])
+    res, stress = simulate_with_stress(solid, tmp_path, t_end=0.001, flexbody=body,
+                                       progress_bar=False, render=False)
+    assert res.stats["status"] == "done" and stress.summary["von_mises_max_mpa"] > 0
+    assert res.model.info["pocket_model"] == "solid"
+
+
 def test_failed_run_keeps_its_partial_stress(cage, tmp_path):
     """A run that stops early (here: its step budget) raises with the time reached and
     still writes the stress of what was integrated."""
