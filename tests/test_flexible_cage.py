@@ -285,8 +285,7 @@ def test_flexible_run_writes_the_cage_stress(cage, tmp_path):
 
 def test_flexible_run_with_stress_on_the_true_pocket(cage, tmp_path):
     """simulate_with_stress (the simulate command's path) with cage.pocket_model = "solid":
-    the run gets the crown pocket's geometry (it raised for want of it before) and its
-    pocket forces are those of the true pocket, not the sphere's."""
+    the run's model gets the crown pocket's geometry (it raised for want of it before)."""
     from cagebench.pipeline import simulate_with_stress
 
     _, _, body = cage

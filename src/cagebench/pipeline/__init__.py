@@ -169,8 +169,7 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
     clock.lap("body")
     failure = None
     try:
-        res = dynamics_run.simulate(case, rigid_cage(case, body), out, t_end, flexbody=body,
-                                    pocket=_solid_pocket(case), progress_bar=progress_bar)
+        res = simulate(case, out, t_end, flexbody=body, progress_bar=progress_bar)
     except SimulationError as e:            # keep what was computed: stress up to t_reached
         if e.results is None or len(e.results.t) < 2:
             raise
