@@ -26,7 +26,10 @@ def add_commands(subparsers):
                     "(built from the mesh, or --flexbody) unless --rigid-cage; then the run "
                     "also writes the cage stress: stress.json (maximum von Mises stress, "
                     "where and when, strain, claw deformation), stress.h5, "
-                    "stress_envelope.vtu, stress.png, stress_history.png. Schema: docs/dynamics.md, "
+                    "stress_envelope.vtu, stress.png, stress_history.png. Both write the pictures "
+                    "orbit.png (cage mass-centre orbit over the guide clearance) and "
+                    "run_history.png (whirl and cage speed, pocket and land forces, ball "
+                    "speeds). Schema: docs/dynamics.md, "
                     "docs/stress.md.")
     common(p)
     p.add_argument("--rigid-cage", action="store_true",
@@ -59,7 +62,7 @@ def run_simulate(case, args) -> int:
                                                    flexbody=args.flexbody,
                                                    progress_bar=not args.no_progress)
         else:
-            res = pipeline.simulate(case, Path(args.out), args.t_end,
+            res = pipeline.simulate(case, Path(args.out), args.t_end, plots=True,
                                     progress_bar=not args.no_progress)
     except pipeline.SimulationError as e:
         print(f"cagebench simulate: {e}", file=sys.stderr)
@@ -69,5 +72,6 @@ def run_simulate(case, args) -> int:
     if flexible:
         out["cage_strength"] = s["cage_strength"]
     print(json.dumps(out, indent=1, default=float))
-    print(f"wrote {Path(args.out) / 'run.h5'} and summary.json" + (", stress.*" if flexible else ""))
+    print(f"wrote {Path(args.out) / 'run.h5'}, summary.json, orbit.png, run_history.png"
+          + (", stress.*" if flexible else ""))
     return 0

@@ -113,13 +113,42 @@ def _solid_pocket(case):
     return pocket_for_dynamics(case)
 
 
-def simulate(case, out_dir=None, t_end=None, *, flexbody=None, **kw):
+def simulate(case, out_dir=None, t_end=None, *, flexbody=None, plots=False, **kw):
     """Bearing run of ``case`` with its rigid cage, or with ``flexbody`` (a FlexBody at the
     operating temperature) on it; keywords as dynamics.run.simulate. Returns RunResults.
     With ``cage.pocket_model = "solid"`` the ball-pocket contact sees the crown pocket's
-    face and rims (``pocket_for_dynamics``), for the rigid and the flexible cage."""
-    return dynamics_run.simulate(case, rigid_cage(case, flexbody), out_dir, t_end, flexbody=flexbody,
-                                 pocket=_solid_pocket(case), **kw)
+    face and rims (``pocket_for_dynamics``), for the rigid and the flexible cage. With
+    ``plots`` and ``out_dir`` also the run's pictures (``write_run_plots``), of a failed
+    run's partial results too."""
+    try:
+        res = dynamics_run.simulate(case, rigid_cage(case, flexbody), out_dir, t_end,
+                                    flexbody=flexbody, pocket=_solid_pocket(case), **kw)
+    except SimulationError as e:
+        if plots and out_dir is not None and e.results is not None and len(e.results.t) > 2:
+            write_run_plots(e.results, case, Path(out_dir))
+        raise
+    if plots and out_dir is not None:
+        write_run_plots(res, case, Path(out_dir))
+    return res
+
+
+def write_run_plots(res, case, out) -> dict:
+    """DIR/orbit.png (the cage mass-centre orbit over the guide clearance at the operating
+    temperature; the pocket gap for a ball-guided cage) and DIR/run_history.png (whirl and
+    cage speed, pocket and land forces, ball speeds); a pair's second cage as *_row2.png.
+    Returns {path: matplotlib Figure}."""
+    from cagebench.dynamics.plots import plot_orbit, plot_run_history
+
+    hot = clearances(case)
+    C, name = ((hot.land_clearance, "guide clearance C") if hot.land_clearance
+               else (hot.pocket_gap, "pocket gap g"))
+    figures = {}
+    for row in range(res.model.n_rows):
+        r, tag = res.for_row(row), "" if row == 0 else f"_row{row + 1}"
+        orbit, history = out / f"orbit{tag}.png", out / f"run_history{tag}.png"
+        figures[orbit] = plot_orbit(r, C, name, orbit)
+        figures[history] = plot_run_history(r, history)
+    return figures
 
 
 def pocket_contact(case, body) -> PocketContact:
@@ -169,7 +198,8 @@ def simulate_with_stress(case, out_dir=None, t_end=None, flexbody=None, progress
     clock.lap("body")
     failure = None
     try:
-        res = simulate(case, out, t_end, flexbody=body, progress_bar=progress_bar)
+        res = simulate(case, out, t_end, flexbody=body, progress_bar=progress_bar,
+                       plots=render)
     except SimulationError as e:            # keep what was computed: stress up to t_reached
         if e.results is None or len(e.results.t) < 2:
             raise
