@@ -21,6 +21,7 @@ class Material:
     thermal_expansion: float      # 1/K
     extrapolate: bool
     allowable_stress_table: tuple | None = None   # ((T_c, σ_allow_pa), ...) or None: not given
+    source: str = ""              # where the values come from (the library's, or the user's)
 
     @property
     def reference_temperature_c(self) -> float:
@@ -75,6 +76,26 @@ def _table(s: Section, k: str, lo, hi, scale, lo_open=True):
     return ((25.0, v),)
 
 
+def _with_library(s: Section, body: str) -> Section:
+    """[materials.<body>]: a library name (``materials.cage = "PA46-GF30"``), a table with
+    ``library = NAME`` whose other keys override the entry's, or a table of its own."""
+    from .material_library import LIBRARY
+
+    raw = s.raw(body)
+    name = raw if isinstance(raw, str) else raw.get("library") if isinstance(raw, dict) else None
+    if name is None:
+        return s.sub(body)
+    key = s.key(body) if isinstance(raw, str) else s.key(body) + ".library"
+    if name not in LIBRARY:
+        raise ConfigError(key, name, "a material of the library: " + ", ".join(sorted(LIBRARY)))
+    own = {k: v for k, v in raw.items() if k != "library"} if isinstance(raw, dict) else {}
+    merged = {**LIBRARY[name], **own}
+    if own and "source" not in own:
+        merged["source"] = (f"library {name!r} with {', '.join(sorted(own))} given in the case; "
+                            + LIBRARY[name]["source"])
+    return Section(s.key(body), merged)
+
+
 def parse_material(s: Section) -> Material:
     name = s.string("name", "")
     rho = s.number("density_kg_m3", lo=0, lo_open=True, hi=30000)
@@ -86,8 +107,9 @@ def parse_material(s: Section) -> Material:
     extrapolate = s.boolean("extrapolate", False)
     allowable = (_table(s, "allowable_stress_mpa", 0, 1e5, MPA)
                  if "allowable_stress_mpa" in s.table else None)
+    source = s.string("source", "")
     s.finish()
-    return Material(s.name, name, rho, E, nu, cte, extrapolate, allowable)
+    return Material(s.name, name, rho, E, nu, cte, extrapolate, allowable, source)
 
 
 @dataclass(frozen=True)
@@ -98,6 +120,6 @@ class Materials:
 
 
 def parse_materials(s: Section) -> Materials:
-    mats = {b: parse_material(s.sub(b)) for b in BODIES}
+    mats = {b: parse_material(_with_library(s, b)) for b in BODIES}
     s.finish()
     return Materials(**mats)

@@ -9,7 +9,7 @@ A study file (TOML) names a case and the parameters to vary, as config keys:
     t_end_s = 0.03                        # simulated time per point
     samples = 12                          # latin-hypercube only
     seed = 1                              # latin-hypercube only
-    render = false                        # stress.png per point
+    render = false                        # stress.png, orbit.png, run_history.png per point
     plots = ["main-effects"]              # PNGs the study command draws (default by design)
     plot_outputs = ["von_mises_max_mpa"]  # the results columns they show (default by plot)
 

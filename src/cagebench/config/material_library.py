@@ -1,0 +1,34 @@
+"""The material library a case may name: ``materials.cage = "PA46-GF30"``, or a table
+``[materials.cage] library = "PA46-GF30"`` whose other keys override the entry's key by key
+(docs/config.md, "Materials"). Each entry's ``source`` says where every value comes from;
+a value without a published source says "assumed". Keys and units as [materials.*].
+"""
+
+# (entry, label, density kg/m³, E MPa (a constant or [[T °C, E], ...]), ν, CTE 1/K, source)
+_ROWS = (
+    ('PA46-GF30', 'PA46-GF30 (glass-fibre reinforced polyamide 46)',
+     1410.0, [[25.0, 6000.0], [80.0, 5000.0]], 0.42, 3e-05,
+     'density, E(25, 80 °C), ν: seed 002 (crown cage of a 6208); CTE: handbook value of glass-filled polyamides along the flow (docs/cases.md B), the hoop direction of a moulded cage'),
+    ('PEEK', 'PEEK (unfilled)',
+     1300.0, 5860.0, 0.4, 3.06e-05,
+     'E, ν, CTE: handbook values (docs/cases.md B); density: Victrex PEEK 450G product data (1.30 g/cm³)'),
+    ('phenolic-seed-003', 'cage material of seed 003 (7014C, phenolic/polymer)',
+     1320.0, 3550.0, 0.1, 3e-05,
+     'density, E, ν: seed 003, Table 1 (ν = 0.1 as printed, low for a polymer); CTE assumed (that of glass-filled polyamides)'),
+    ('composite-seed-004', 'composite cage of seed 004 (30 mm high-speed ACBB)',
+     1500.0, 1730.0, 0.3, 3e-05,
+     'density, E, ν: seed 004, Table 1; CTE assumed (that of glass-filled polyamides)'),
+    ('GCr15', 'GCr15 bearing steel (≈ AISI 52100)',
+     7810.0, 208000.0, 0.3, 1.15e-05,
+     'density, E, ν: seed 002; CTE: 52100 handbook value 11.5e-6 /K (docs/cases.md B)'),
+    ('M50', 'M50 bearing steel',
+     7750.0, 200000.0, 0.25, 1.1e-05,
+     'density, E, ν: seed 004, Table 1; CTE assumed (11e-6 /K, that of bearing steels)'),
+    ('Si3N4', 'silicon nitride (ceramic balls)',
+     3200.0, 310000.0, 0.26, 3e-06,
+     'density, E, ν: seed 004, Table 1; CTE: handbook value about 3e-6 /K (docs/cases.md B)'),
+)
+
+LIBRARY = {key: dict(name=label, density_kg_m3=rho, youngs_modulus_mpa=E, poisson_ratio=nu,
+                     thermal_expansion_per_k=cte, source=source)
+           for key, label, rho, E, nu, cte, source in _ROWS}
