@@ -190,4 +190,5 @@ def test_numerical_failure_is_one_line_with_the_time_and_keeps_partial_results(t
     with h5py.File(out / "run.h5", "r") as f:
         assert f.attrs["status"] == "max_steps"
         assert 1 < len(f["time"]) and f["time"][-1] <= t_reached
+    assert (out / "orbit.png").is_file() and (out / "run_history.png").is_file()  # of the partial run
     assert not [p.name for p in out.iterdir() if p.name.startswith(".")]    # no temporary left
