@@ -12,7 +12,8 @@ import math
 import os
 from pathlib import Path
 
-from cagebench.core.atomic import atomic_path, write_text
+from cagebench.core.atomic import write_text
+from cagebench.core.render import save_figure as _save_figure
 
 STYLE = """
 body { font: 14px/1.45 system-ui, sans-serif; margin: 24px auto; max-width: 1320px; color: #1d232a; padding: 0 16px; }
@@ -108,7 +109,6 @@ def write_page(path, title: str, parts, subtitle: str = "") -> Path:
 
 
 def save_figure(fig, path, dpi: int = 100) -> Path:
-    """A matplotlib Figure as PNG, written atomically."""
-    with atomic_path(Path(path)) as tmp:
-        fig.savefig(tmp, dpi=dpi, format="png")
-    return Path(path)
+    """A matplotlib Figure as PNG, written atomically (core.render.save_figure at the
+    pages' resolution)."""
+    return _save_figure(fig, path, dpi=dpi)
