@@ -29,6 +29,15 @@ def cage_speed_theory(w_i, w_o, D, dm, alpha):
     return kinematic_speeds(D, dm, alpha, w_i, w_o)[0]
 
 
+def guide_offset(res):
+    """(n, 3) cage mass-centre position about the centre of its guiding body: the inner
+    ring under inner-land guidance, the bearing axis (outer ring) otherwise."""
+    cp = res.cage_position
+    if res.model.par.guidance == 1:           # inner-land guidance
+        cp = cp - res.ring_position
+    return cp
+
+
 def whirl(t, yc, zc):
     """Whirl speed of the cage mass centre (slope of its unwrapped orbit angle) [rad/s]
     and the whirl-velocity deviation ratio sigma_v = std(v)/mean(v) (seed 003)."""
@@ -82,10 +91,7 @@ def cage_metrics(res, m, tw, w_i, n_th) -> dict:
     """Metrics of the cage of row res.row over the window mask m."""
     Z, row = res.model.n_balls, res.row
     n_c = float(np.mean(res.cage_omega[m, 0]))
-    # whirl of the cage centre about the centre of the guiding ring (outer ring: the axis)
-    cp = res.cage_position[m]
-    if res.model.par.guidance == 1:           # inner-land guidance
-        cp = cp - res.ring_position[m]
+    cp = guide_offset(res)[m]
     whirl_rate, sigma_v = whirl(tw, cp[:, 1], cp[:, 2])
     fn = res.per_ball(S.DG_POCKET_FN)[m][:, row * Z:(row + 1) * Z]
     o = 0 if row == 0 else S.DG_LAND_ROW2

@@ -8,15 +8,13 @@ import numpy as np
 
 from ..core.render import new_figure, save_figure
 from ..core.units import RPM
-from .metrics import window_start
+from .metrics import guide_offset, window_start
 
 
 def guide_orbit(res):
-    """(t, y, z) of the cage mass centre about the centre of its guiding body: the inner
-    ring under inner-land guidance, the bearing axis otherwise (as dynamics.metrics)."""
-    cp = res.cage_position
-    if res.model.par.guidance == 1:           # inner-land guidance
-        cp = cp - res.ring_position
+    """(t, y, z) of the cage mass centre about the centre of its guiding body
+    (dynamics.metrics.guide_offset)."""
+    cp = guide_offset(res)
     return res.t, cp[:, 1], cp[:, 2]
 
 
