@@ -25,8 +25,10 @@ demo: $(STAMP)
 	$(BIN)/cagebench simulate $(CASE) --flexbody $(DEMO)/flexbody/flexbody.h5 --out $(DEMO)/run
 	@echo "demo results in $(DEMO)/"
 
+# the tests in TEST_WORKERS processes (pytest-xdist), a test file's tests in one of them
+TEST_WORKERS ?= 2
 test: $(STAMP)
-	OMP_NUM_THREADS=2 $(BIN)/python -m pytest -q
+	OMP_NUM_THREADS=2 $(BIN)/python -m pytest -q -n $(TEST_WORKERS) --dist loadfile
 
 bench: $(STAMP)
 	@for b in benchmarks/bench_*.py; do echo "== $$b"; $(BIN)/python $$b || exit 1; done

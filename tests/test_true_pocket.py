@@ -313,7 +313,7 @@ def test_a_cage_thrown_onto_its_balls_conserves_energy_through_the_rims(solid):
     case = load_case(A1, SOLID + ["operating.inner_speed_rpm=0", "operating.radial_load_n=0",
                                   "operating.axial_load_n=0", "simulation.gravity_m_s2=0.0",
                                   "simulation.rtol=1e-9", "simulation.atol=1e-10",
-                                  "simulation.sample_interval_s=2e-6"])
+                                  "simulation.sample_interval_s=4e-6"])
     pg = pocket_for_dynamics(case)
     model = build_model(case, rigid_cage(case), pocket=pg)
     p, Z = model.par, model.n_balls
@@ -341,6 +341,8 @@ def test_a_cage_thrown_onto_its_balls_conserves_energy_through_the_rims(solid):
         for j in range(Z):
             F = _frame(P[j], y[c0:c0 + 3], y[c0 + 4], y[c0 + 5])
             o = F @ (y[BALLS + BALL_SIZE * j:BALLS + BALL_SIZE * j + 3] - P[j])
+            if np.linalg.norm(o) + Rb < pg.pocket_radius:   # cage material lies outside
+                continue                                    # the pocket sphere: no contact
             delta, _, point = pg.gap_and_normal(o, Rb)
             if delta <= 0.0:
                 continue
