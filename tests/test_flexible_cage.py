@@ -195,6 +195,36 @@ def test_flexible_cage_on_the_true_pocket(cage):
     assert 0.0 < F_real < FN_rigid
 
 
+def test_pocket_wall_mobility_is_its_acceleration_per_unit_normal_force(cage):
+    """The squeeze film's cap (kernels.pocket_film) takes the pocket wall's elastic
+    mobility along the contact normal N from ``wall_mobility``; here it is measured through
+    the RHS's own force and motion paths: a unit force along N on the pocket at rest gives
+    the modal forces (add_modal_force), the modal equations turn them into q'' (unit modal
+    masses), and the octant translation's rate at q' = q'' is the wall's acceleration:
+    along N it must equal the mobility, for any normal and pocket."""
+    from cagebench.dynamics.kernels import flexcage as FC
+
+    case, _, body = cage
+    model = build_model(case, rigid_cage(case, body), flexbody=body)
+    flex, n = model.flex, model.n_modes
+    L = FC.offsets(n, Z, 0)
+    rng = np.random.default_rng(7)
+    for j in (0, 4):
+        for N in [np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0]), *rng.normal(size=(4, 3))]:
+            N = N / np.linalg.norm(N)
+            Fq, f_local = np.zeros(n), np.empty(3)
+            sides, idx, uc, duc = np.empty(3), np.empty(3, np.int64), np.empty(3), np.empty(3)
+            FC._octant_translation(np.zeros(2 * n), flex, L, n, 0, 0.0, j, N, sides, idx, uc, duc)
+            FC.add_modal_force(flex, L, n, j, np.eye(3), sides, N, Fq, f_local)
+            y, dy = np.zeros(2 * n), np.zeros(2 * n)
+            FC.modal_equations(y, dy, flex, L, 0, n, 0.0, Fq)
+            y[n:] = dy[n:]                                      # q' := q''
+            FC._octant_translation(y, flex, L, n, 0, 0.0, j, N, sides, idx, uc, duc)
+            mobility = FC.wall_mobility(flex, L, n, j, idx, sides, N)
+            assert mobility == pytest.approx(duc @ N, rel=1e-10)
+            assert mobility > 1.0 / body.mass                 # lighter than the whole cage
+
+
 def test_modal_block_jacobian_is_the_rotating_frame_system(cage):
     """∂q''/∂q = −(Λ − ω²S), ∂q''/∂q' = −(2ζΩ + 2ωG) of the compiled RHS (no contact)."""
     case, _, body = cage

@@ -123,6 +123,26 @@ def test_squeeze_damping_capped_at_critical():
     assert FN == 1e-9
 
 
+@pytest.mark.parametrize("wall_mass", [M_BALL, 0.1 * M_BALL, 1e3])
+def test_squeeze_cap_critically_damps_the_ball_on_a_flexible_wall(wall_mass):
+    """On a wall of effective mass m_w (a flexible cage's pocket, mobility 1/m_w) the cap
+    is the critical damping of the two-mass contact oscillator: ball m_b and wall m_w
+    joined by the contact spring k and the film damper C. det(s² M + s C_m + K) =
+    s² [m_b m_w s² + (m_b + m_w)(C s + k)]: the law's C must make its two non-zero roots
+    one double real root, s = −sqrt(k (m_b + m_w) / (m_b m_w)). A heavy wall (1 t) is the
+    rigid pocket's cap 2 sqrt(m_b k)."""
+    F, u, approach, k = 10.0, 20.0, 1e-3, 6.6e6
+    FN, _, _ = film_forces(OIL, F, k, approach, u, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, MU, VREG,
+                           1.0 / wall_mass)
+    C = (FN - F) / approach
+    mb, mw = M_BALL, wall_mass
+    roots = np.roots([mb * mw, (mb + mw) * C, (mb + mw) * k])
+    s_crit = -math.sqrt(k * (mb + mw) / (mb * mw))
+    assert np.allclose(roots, s_crit, rtol=1e-6, atol=0.0)
+    rigid = film_forces(OIL, F, k, approach, u, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, MU, VREG)[0]
+    assert C <= (rigid - F) / approach * (1 + 1e-12)          # a moving wall: less damping
+
+
 def test_no_friction_without_sliding_and_none_without_load():
     FN, Ft, _ = film_forces(OIL, 10.0, K_EL, 0.0, 20.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, MU, VREG)
     assert FN == 10.0 and Ft == 0.0

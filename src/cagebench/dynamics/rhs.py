@@ -176,27 +176,28 @@ def race_contact(b, v, w, ring_pos, ring_vel, ring_w, th_y, th_z, r_c, x_c, f, i
 
 @numba.njit(cache=True)
 def pocket_forces(b, v, w, P_j, V_j, cage_pos, cage_w, p, Fb, Mb, F_c, M_c, diag, dg,
-                  flex, frame):
+                  flex, frame, wall_mobility=0.0):
     """Ball j in pocket j: adds to the ball (Fb, Mb) and the cage (F_c, M_c about its
     reference point); returns (F_n v_slide, friction power). p.pocket_model 0: full
     sphere; 1: the crown pocket's face and rims (block in flex at p.rim_offset); 2: a
     cylindrical window about the pocket's radial axis. ``frame``: the pocket frame of P_j,
-    rows x_p, y_p (radial), z_p (models 1 and 2)."""
+    rows x_p, y_p (radial), z_p (models 1 and 2). ``wall_mobility``: the flexible
+    pocket wall's inverse effective mass along the contact normal (0: a rigid cage)."""
     if p.pocket_model == 1:
         Fball, Fpocket, X, FN, vs = pocket_contact_solid(
             b, v, w, P_j, V_j, cage_w, frame, flex, p.rim_offset, p.rim_points,
             p.rim_fine_points, p.rim_refine_tol, p.pocket_ball_radius, p.pocket_skip_radius, p.pocket_gap,
             p.pocket_film_stiffness, p.pocket_kn, p.pocket_damping, p.pocket_friction,
-            p.pocket_vreg, p.pocket_film)
+            p.pocket_vreg, p.pocket_film, wall_mobility)
     elif p.pocket_model == 2:
         Fball, Fpocket, X, FN, vs = pocket_contact_cylinder(
             b, v, w, P_j, V_j, cage_w, frame[1], p.pocket_gap, p.ball_diameter,
             p.pocket_film_stiffness, p.pocket_kn, p.pocket_damping, p.pocket_friction,
-            p.pocket_vreg, p.pocket_film)
+            p.pocket_vreg, p.pocket_film, wall_mobility)
     else:
         Fball, Fpocket, X, FN, vs = pocket_contact_full(
             b, v, w, P_j, V_j, cage_w, p.pocket_gap, p.ball_diameter, p.pocket_film_stiffness, p.pocket_kn, p.pocket_damping,
-            p.pocket_friction, p.pocket_vreg, p.pocket_film)
+            p.pocket_friction, p.pocket_vreg, p.pocket_film, wall_mobility)
     for i in range(3):
         Fb[i] += Fball[i]
         F_c[i] += Fpocket[i]
@@ -347,6 +348,7 @@ def rhs(t, y, dy, p, flex, tab, rows, diag):
     frames = np.empty((Z, 3, 3))
     sides = np.ones((Z, 3))
     shift = np.zeros(Z)
+    mobility = np.zeros(Z)             # the flexible pocket walls' (0: rigid cage)
     Fq = np.zeros(n_q)
     f_local = np.empty(3)
     a_c = np.empty(3)
@@ -376,7 +378,7 @@ def rhs(t, y, dy, p, flex, tab, rows, diag):
             mo = m_first + 2 * n_q * row
             it = flexcage.pocket_translations(
                 y, flex, Z, mo, n_q, L, P, V, cage_pos, cage_w, a_c, w_c, BALLS + BALL_SIZE * row * Z,
-                p.pocket_gap, p.pocket_film_stiffness, p.pocket_kn, frames, sides, shift,
+                p.pocket_gap, p.pocket_film_stiffness, p.pocket_kn, frames, sides, shift, mobility,
                 p.pocket_model, p.rim_offset, p.rim_points, p.rim_fine_points, p.rim_refine_tol,
                 p.pocket_ball_radius, p.pocket_skip_radius)
             # a pair: the worst row (-1 if either failed, else the larger count)
@@ -407,7 +409,7 @@ def rhs(t, y, dy, p, flex, tab, rows, diag):
             diag[dg + DG_ALPHA_I], diag[dg + DG_ALPHA_O] = ai, ao
             if cage_on:
                 pv, pw = pocket_forces(b, v, w, P[j], V[j], cage_pos, cage_w, p, Fb, Mb, F_c,
-                                       M_c, diag, dg, flex, frames[j])
+                                       M_c, diag, dg, flex, frames[j], mobility[j])
                 pocket_pv += pv
                 pocket_power += pw
                 if flexible:

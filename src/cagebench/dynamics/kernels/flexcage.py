@@ -228,8 +228,8 @@ def _normal_coupling(p, L, Z, idx, sides, N, C):
 
 @numba.njit(cache=True)
 def pocket_translations(y, p, Z, mo, n, L, P, V, cage_pos, cage_w, a, wc, balls0, g, Kc, Kn,
-                        frames, sides, wall, solid=0, rim_start=0, n_coarse=0, n_fine=0,
-                        refine_tol=0.0, ball_radius=0.0, skip_radius=0.0):
+                        frames, sides, wall, mobility, solid=0, rim_start=0, n_coarse=0,
+                        n_fine=0, refine_tol=0.0, ball_radius=0.0, skip_radius=0.0):
     """Move each pocket centre P[j] (velocity V[j]) by its elastic translation u_c.
 
     In the octant of the ball offset (sides[j] = signs of its local components), the
@@ -241,7 +241,8 @@ def pocket_translations(y, p, Z, mo, n, L, P, V, cage_pos, cage_w, a, wc, balls0
     ``solid`` 1: the translated pocket is the crown pocket (kernels.pocket
     solid_contact on the rim block of p at ``rim_start``): the contact normal and
     the effective offset x = g + δ come from its face or rim (the sphere's |d − u_c| on
-    the face). frames[j]: pocket frame rows; wall[j]: u_c along the contact normal.
+    the face). frames[j]: pocket frame rows; wall[j]: u_c along the contact normal;
+    mobility[j]: the wall's elastic mobility along it (`wall_mobility`).
     Returns the Newton iterations (−1: not converged)."""
     N = np.empty((Z, 3))                 # contact normals (local)
     delta = np.empty(Z)                  # |d − u_c| before the residual part
@@ -288,8 +289,25 @@ def pocket_translations(y, p, Z, mo, n, L, P, V, cage_pos, cage_w, a, wc, balls0
                               * sides[k, l] * N[k, l] * F[k])
             u[m] = s
         wall[j] = u[0] * N[j, 0] + u[1] * N[j, 1] + u[2] * N[j, 2]
+        mobility[j] = wall_mobility(p, L, n, j, idx[j], sides[j], N[j])
         _translate(P[j], V[j], frames[j], u, duc[j], cage_w)
     return iters
+
+
+@numba.njit(cache=True)
+def wall_mobility(p, L, n, j, idx, sides, N):
+    """1/m_w = |g|², g = Σ_m N_m σ_m Φ_p[j, patch m] (n,): the inverse effective mass of
+    pocket j's wall along the contact normal N (local) in the retained modes (unit modal
+    masses): a force F N on the wall gives the modes F g, whose wall velocity along N is
+    g·q̇ (kernels.pocket_film: the squeeze film's cap)."""
+    o_phi = L[5]
+    s = 0.0
+    for i in range(n):
+        gi = 0.0
+        for m in range(3):
+            gi += N[m] * sides[m] * p[o_phi + (j * 6 + idx[m]) * n + i]
+        s += gi * gi
+    return s
 
 
 @numba.njit(cache=True)

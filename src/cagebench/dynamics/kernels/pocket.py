@@ -64,13 +64,13 @@ def ball_in_concave_sphere_Kn(D, R_pocket, E_ball, nu_ball, E_cage, nu_cage):
 @numba.njit(cache=True)
 def _normal_contact(ball_center, ball_velocity, ball_omega, pocket_center, pocket_velocity,
                     cage_omega, n0, n1, n2, x, in_contact, rb, g, Kc, Kn, C_bc, mu_bc, v_reg,
-                    film):
+                    film, wall_mobility=0.0):
     """The pocket force law along the unit normal n (ball centre to contact point) at the
     effective offset x (`pocket_normal_force`): contact point X = ball_center + rb n;
     while ``in_contact``, with film.model COULOMB damping C_bc on the normal approach
     speed and regularised Coulomb friction on the sliding speed at X, with FILM the
-    lubricated law of kernels.pocket_film (squeeze film, viscous shear; C_bc unused).
-    Returns (F_ball, F_pocket, X, F_N, v_slide)."""
+    lubricated law of kernels.pocket_film (squeeze film, viscous shear; C_bc unused;
+    ``wall_mobility``: the flexible pocket wall's, for the squeeze cap). Returns (F_ball, F_pocket, X, F_N, v_slide)."""
     F_ball = np.zeros(3)
     F_pocket = np.zeros(3)
     X = np.zeros(3)
@@ -99,7 +99,7 @@ def _normal_contact(ball_center, ball_velocity, ball_omega, pocket_center, pocke
         FN, Ft, _ = film_forces(film, FN, k_el, vn, 0.5 * (vb0 + vp0) - ball_velocity[0],
                                 0.5 * (vb1 + vp1) - ball_velocity[1],
                                 0.5 * (vb2 + vp2) - ball_velocity[2], n0, n1, n2, vs, mu_bc,
-                                v_reg)
+                                v_reg, wall_mobility)
     elif in_contact:
         FN += C_bc * vn
     if FN < 0.0:
@@ -121,18 +121,19 @@ def _normal_contact(ball_center, ball_velocity, ball_omega, pocket_center, pocke
 @numba.njit(cache=True)
 def pocket_contact_full(ball_center, ball_velocity, ball_omega, pocket_center,
                         pocket_velocity, cage_omega, g, D, Kc, Kn, C_bc, mu_bc,
-                        v_reg, film):
+                        v_reg, film, wall_mobility=0.0):
     """`pocket_contact` plus (F_normal [N], sliding speed [m/s]) for wear and heat."""
     # docs/model.md section 4: normal law + damping + regularised Coulomb friction
     return _offset_contact(ball_center, ball_velocity, ball_omega, pocket_center, pocket_velocity,
                            cage_omega, ball_center[0] - pocket_center[0],
                            ball_center[1] - pocket_center[1], ball_center[2] - pocket_center[2],
-                           g, D, Kc, Kn, C_bc, mu_bc, v_reg, film)
+                           g, D, Kc, Kn, C_bc, mu_bc, v_reg, film, wall_mobility)
 
 
 @numba.njit(cache=True)
 def _offset_contact(ball_center, ball_velocity, ball_omega, pocket_center, pocket_velocity,
-                    cage_omega, d0, d1, d2, g, D, Kc, Kn, C_bc, mu_bc, v_reg, film):
+                    cage_omega, d0, d1, d2, g, D, Kc, Kn, C_bc, mu_bc, v_reg, film,
+                    wall_mobility=0.0):
     """The pocket law along the offset (d0, d1, d2) that closes the gap: none at a zero
     offset, or inside the gap without a film term."""
     dn = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
@@ -140,13 +141,13 @@ def _offset_contact(ball_center, ball_velocity, ball_omega, pocket_center, pocke
         return np.zeros(3), np.zeros(3), ball_center.copy(), 0.0, 0.0
     return _normal_contact(ball_center, ball_velocity, ball_omega, pocket_center,
                            pocket_velocity, cage_omega, d0 / dn, d1 / dn, d2 / dn, dn, dn > g,
-                           0.5 * D, g, Kc, Kn, C_bc, mu_bc, v_reg, film)
+                           0.5 * D, g, Kc, Kn, C_bc, mu_bc, v_reg, film, wall_mobility)
 
 
 @numba.njit(cache=True)
 def pocket_contact_cylinder(ball_center, ball_velocity, ball_omega, pocket_center,
                             pocket_velocity, cage_omega, axis, g, D, Kc, Kn, C_bc, mu_bc,
-                            v_reg, film):
+                            v_reg, film, wall_mobility=0.0):
     """`pocket_contact_full` for a cylindrical pocket (a drilled window): the cylinder of
     radius D/2 + g about ``axis`` (the pocket's radial direction, a unit vector) through
     the pocket centre. Only the offset perpendicular to the axis closes the gap: the ball
@@ -159,7 +160,7 @@ def pocket_contact_cylinder(ball_center, ball_velocity, ball_omega, pocket_cente
     s = d0 * axis[0] + d1 * axis[1] + d2 * axis[2]
     return _offset_contact(ball_center, ball_velocity, ball_omega, pocket_center, pocket_velocity,
                            cage_omega, d0 - s * axis[0], d1 - s * axis[1], d2 - s * axis[2],
-                           g, D, Kc, Kn, C_bc, mu_bc, v_reg, film)
+                           g, D, Kc, Kn, C_bc, mu_bc, v_reg, film, wall_mobility)
 
 
 def ball_in_concave_cylinder_Kn(D, R_pocket, E_ball, nu_ball, E_cage, nu_cage):
@@ -491,7 +492,7 @@ def _sq(table, i, o0, o1, o2):
 def pocket_contact_solid(ball_center, ball_velocity, ball_omega, pocket_center,
                          pocket_velocity, cage_omega, frame, block, start, n_coarse, n_fine,
                          refine_tol, ball_radius, skip_radius, g, Kc, Kn, C_bc, mu_bc, v_reg,
-                         film):
+                         film, wall_mobility=0.0):
     """`pocket_contact_full` against the crown pocket's face and rims: returns
     (F_ball, F_pocket, X, F_normal, sliding speed).
 
@@ -522,7 +523,7 @@ def pocket_contact_solid(ball_center, ball_velocity, ball_omega, pocket_center,
     n2 = frame[0, 2] * out[1] + frame[1, 2] * out[2] + frame[2, 2] * out[3]
     return _normal_contact(ball_center, ball_velocity, ball_omega, pocket_center,
                            pocket_velocity, cage_omega, n0, n1, n2, x, delta > 0.0, ball_radius,
-                           g, Kc, Kn, C_bc, mu_bc, v_reg, film)
+                           g, Kc, Kn, C_bc, mu_bc, v_reg, film, wall_mobility)
 
 
 __all__ = ["pocket_normal_force", "ball_in_concave_sphere_Kn", "ball_in_concave_cylinder_Kn",

@@ -14,8 +14,10 @@ normal approach.
   regime of the film parameter Lambda = h_min / sigma (1 < Lambda < 3, smoothstep w):
       F_t = w min(eta v_s pi a^2 / h_c, F_b) + (1 - w) F_b
 - squeeze film of a sphere of radius R on a plane (Reynolds, rigid), capped at the
-  critical damping of the ball (mass m_b) on the contact stiffness k = dF_el/dx:
-      F_sq = min(6 pi eta R^2 / h, 2 sqrt(m_b k)) (dh/dt),  h = max(h_c, sigma)
+  critical damping of the contact oscillator: ball (mass m_b) and pocket wall (elastic
+  mobility 1/m_w along the normal, 0 for a rigid cage) on the contact stiffness
+  k = dF_el/dx, reduced mass m_r = m_b / (1 + m_b / m_w):
+      F_sq = min(6 pi eta R^2 / h, 2 sqrt(m_r k)) (dh/dt),  h = max(h_c, sigma)
 
 ``POCKET_FILM`` is the law's parameter record (a nested field of bodies.PARAMETERS).
 """
@@ -95,11 +97,12 @@ def film_share(Lambda):
 
 
 @numba.njit(cache=True)
-def film_forces(film, F_el, k_el, vn, e0, e1, e2, n0, n1, n2, vs, mu_bc, v_reg):
+def film_forces(film, F_el, k_el, vn, e0, e1, e2, n0, n1, n2, vs, mu_bc, v_reg,
+                wall_mobility=0.0):
     """Normal force F_N (>= 0) and friction magnitude F_t (against the sliding velocity,
     speed vs) of the lubricated pocket at the elastic load F_el, its stiffness k_el =
-    dF_el/dx (the squeeze damping's cap; the squeeze force is also capped at F_el) and the
-    approach speed vn; (e0, e1, e2) the mean
+    dF_el/dx (the squeeze damping's cap, with the wall's mobility 1/m_w [1/kg]; the
+    squeeze force is also capped at F_el) and the approach speed vn; (e0, e1, e2) the mean
     surface velocity relative to the ball centre, whose part tangent to n is the
     entrainment speed. Returns (F_N, F_t, h_c [m])."""
     en = e0 * n0 + e1 * n1 + e2 * n2
@@ -107,8 +110,8 @@ def film_forces(film, F_el, k_el, vn, e0, e1, e2, n0, n1, n2, vs, mu_bc, v_reg):
     u_e = math.sqrt(t0 * t0 + t1 * t1 + t2 * t2)
     eta, E_r, R = film.viscosity, film.modulus, film.radius
     h = soft_ehl_central_film(eta, u_e, F_el, E_r, R)
-    C = min(squeeze_damping(eta, R, max(h, film.roughness)),
-            2.0 * math.sqrt(film.ball_mass * k_el))
+    m_r = film.ball_mass / (1.0 + film.ball_mass * wall_mobility)    # ball and wall
+    C = min(squeeze_damping(eta, R, max(h, film.roughness)), 2.0 * math.sqrt(m_r * k_el))
     # the squeeze force at most the elastic force: the normal force stays continuous at the
     # first touch (no impulse from a finite approach speed), as in Hunt & Crossley (1975)
     FN = F_el + min(C * vn, F_el)
