@@ -97,29 +97,27 @@ def test_spinning_free_cage_conserves_the_jacobi_integral(coarse_cage):
 
 def test_cage_mobility_is_the_contact_points_acceleration_per_unit_force():
     """The squeeze film's cap (docs/model.md §4) sees the rigid cage's mobility at the
-    contact point: a unit force along n at X = b + r_b n gives the mass centre n/m and the
+    contact point: a unit force along n at X gives the mass centre n/m and the
     axisymmetric body the angular acceleration of the cage's own Euler equations
     (rhs.axisymmetric_omega_dot, at rest); X's acceleration along n must be the
-    mobility."""
-    from cagebench.dynamics.rhs import axisymmetric_omega_dot, cage_mobility
+    mobility (kernels.pocket.contact_mobility, plus the elastic part wall[0])."""
+    from cagebench.dynamics.kernels.pocket import WALL_SIZE, contact_mobility, rigid_wall
+    from cagebench.dynamics.rhs import axisymmetric_omega_dot
 
     rng = np.random.default_rng(3)
-    m, Ix, It, rb = 5.7e-3, 4.1e-6, 2.3e-6, 4.4e-3
-    for _ in range(20):
-        a = rng.normal(size=3)
-        a /= np.linalg.norm(a)
-        c, P, b = rng.normal(size=3) * 1e-3, rng.normal(size=3) * 0.03, np.zeros(3)
-        b = P + rng.normal(size=3) * 1e-4
-        n = (b - P) / np.linalg.norm(b - P)
-        r = b + rb * n - c
-        wd = np.empty(3)
-        axisymmetric_omega_dot(np.cross(r, n), np.zeros(3), a, Ix, It, wd)
-        acc = n / m + np.cross(wd, r)
-        got = cage_mobility(b, P, rb, c, a, m, Ix, It, np.zeros(3), False)
-        assert got == pytest.approx(acc @ n, rel=1e-12)
-    # a drilled window: the normal drops the offset's part along the radial axis
-    axis = np.array([0.0, 1.0, 0.0])
-    b = P + np.array([0.0, 5e-4, 1e-4])
-    win = cage_mobility(b, P, rb, c, a, m, Ix, It, axis, True)
-    same = cage_mobility(b, P + np.array([0.0, 5e-4, 0.0]), rb, c, a, m, Ix, It, axis, False)
-    assert win == pytest.approx(same, rel=1e-12)      # the same normal z and contact point
+    m, Ix, It = 5.7e-3, 4.1e-6, 2.3e-6
+    for elastic in (0.0, 1e3):
+        for _ in range(20):
+            a = rng.normal(size=3)
+            a /= np.linalg.norm(a)
+            c, X, n = rng.normal(size=3) * 1e-3, rng.normal(size=3) * 0.03, rng.normal(size=3)
+            n /= np.linalg.norm(n)
+            r = X - c
+            wd = np.empty(3)
+            axisymmetric_omega_dot(np.cross(r, n), np.zeros(3), a, Ix, It, wd)
+            acc = n / m + np.cross(wd, r)
+            wall = np.zeros(WALL_SIZE)
+            rigid_wall(wall, m, Ix, It, c, a)
+            wall[0] = elastic
+            got = contact_mobility(wall, X, n[0], n[1], n[2])
+            assert got == pytest.approx(elastic + acc @ n, rel=1e-12)

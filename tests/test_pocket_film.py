@@ -254,3 +254,29 @@ def test_bad_pocket_law_is_a_one_line_config_error(override, key):
     with pytest.raises(ConfigError) as e:
         load_case(PRESET, [override])
     assert e.value.key == key and "\n" not in str(e.value)
+
+
+def test_the_pocket_law_caps_the_squeeze_film_with_the_walls_mobility():
+    """pocket_contact_full with a wall record (kernels.pocket.contact_mobility) against an
+    immovable wall: the cap binds in both, so the squeeze forces stand as
+    sqrt(m_r / m_b), 1/m_r = 1/m_b + 1/m_w, with 1/m_w the rigid cage's impulse response
+    at the contact point written out here (1/m + (r × n)·I⁻¹(r × n), I axisymmetric)."""
+    from cagebench.dynamics.kernels.pocket import WALL_SIZE, rigid_wall
+
+    Kn, F = 3e9, 10.0
+    n = np.array([0.0, 0.6, 0.8])
+    delta = (F / Kn) ** (2.0 / 3.0)
+    ball = (G + delta) * n
+    vel = 1e-3 * n                                # approaching the wall: C v_n << F_el
+    m, Ix, It, centre, axis = 5.7e-3, 4.1e-6, 2.3e-6, np.array([1e-3, -0.03, 0.0]), np.array([1.0, 0, 0])
+    wall = np.zeros(WALL_SIZE)
+    rigid_wall(wall, m, Ix, It, centre, axis)
+    fixed = pocket_contact_full(ball, vel, Z3, Z3, Z3, Z3, G, D, 0.0, Kn, 20.0, MU, VREG, OIL)
+    moving = pocket_contact_full(ball, vel, Z3, Z3, Z3, Z3, G, D, 0.0, Kn, 20.0, MU, VREG, OIL, wall)
+    X = ball + 0.5 * D * n
+    cn = np.cross(X - centre, n)
+    mobility = 1.0 / m + cn[0] ** 2 / Ix + (cn[1] ** 2 + cn[2] ** 2) / It
+    m_r = 1.0 / (1.0 / M_BALL + mobility)
+    F_el = Kn * delta ** 1.5
+    assert fixed[3] - F_el == pytest.approx(2.0 * math.sqrt(M_BALL * 1.5 * Kn * math.sqrt(delta)) * 1e-3, rel=1e-9)
+    assert (moving[3] - F_el) / (fixed[3] - F_el) == pytest.approx(math.sqrt(m_r / M_BALL), rel=1e-9)

@@ -22,7 +22,8 @@ from . import programmes as prog
 from .kernels import flexcage
 from .kernels.guide_land import land_contact_tilted
 from .kernels.hertz import hertz_constants, hertz_point_contact, race_curvature
-from .kernels.pocket import pocket_contact_cylinder, pocket_contact_full, pocket_contact_solid
+from .kernels.pocket import (WALL_SIZE, pocket_contact_cylinder, pocket_contact_full,
+                             pocket_contact_solid, rigid_wall)
 from .kernels.pocket_film import COULOMB
 from .state import (DG_BALL_SIZE, DG_FEXT, DG_FLEX_NEWTON, DG_GLOBAL, DG_LAND_FY, DG_LAND_FZ,
                     DG_LAND_HMIN, DG_LAND_ROW2, DG_LAND_SOLID, DG_LAND_TORQUE, DG_MEXT, DG_POCKET_F,
@@ -175,55 +176,29 @@ def race_contact(b, v, w, ring_pos, ring_vel, ring_w, th_y, th_z, r_c, x_c, f, i
 
 
 @numba.njit(cache=True)
-def cage_mobility(b, P_j, rb, cage_pos, a, m, Ix, It, radial_axis, window):
-    """1/m + (r × n)ᵀ I⁻¹ (r × n): the rigid cage's inverse effective mass along the
-    contact normal n at the contact point X = b + rb n, r = X − cage_pos (the mass
-    centre), I axisymmetric about a (I_x, I_t): a unit impulse along n at X changes X's
-    velocity along n by this much. n is the ball's offset from the pocket centre (less its
-    part along the window's radial axis for a drilled window): exact on the sphere, the
-    offset's direction on a crown pocket's rim."""
-    d0, d1, d2 = b[0] - P_j[0], b[1] - P_j[1], b[2] - P_j[2]
-    if window:
-        s = d0 * radial_axis[0] + d1 * radial_axis[1] + d2 * radial_axis[2]
-        d0, d1, d2 = d0 - s * radial_axis[0], d1 - s * radial_axis[1], d2 - s * radial_axis[2]
-    dn = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-    if dn <= 0.0:
-        return 1.0 / m
-    n0, n1, n2 = d0 / dn, d1 / dn, d2 / dn
-    r0, r1, r2 = b[0] + rb * n0 - cage_pos[0], b[1] + rb * n1 - cage_pos[1], b[2] + rb * n2 - cage_pos[2]
-    c0, c1, c2 = r1 * n2 - r2 * n1, r2 * n0 - r0 * n2, r0 * n1 - r1 * n0
-    ca = c0 * a[0] + c1 * a[1] + c2 * a[2]
-    return 1.0 / m + ca * ca / Ix + (c0 * c0 + c1 * c1 + c2 * c2 - ca * ca) / It
-
-
-@numba.njit(cache=True)
 def pocket_forces(b, v, w, P_j, V_j, cage_pos, cage_w, p, Fb, Mb, F_c, M_c, diag, dg,
-                  flex, frame, axis, elastic_mobility=0.0):
+                  flex, frame, wall):
     """Ball j in pocket j: adds to the ball (Fb, Mb) and the cage (F_c, M_c about its
     reference point); returns (F_n v_slide, friction power). p.pocket_model 0: full
     sphere; 1: the crown pocket's face and rims (block in flex at p.rim_offset); 2: a
     cylindrical window about the pocket's radial axis. ``frame``: the pocket frame of P_j,
-    rows x_p, y_p (radial), z_p (models 1 and 2); ``axis`` the cage axis. The squeeze
-    film's cap sees the pocket wall's mobility: the rigid cage's (`cage_mobility`) plus
-    ``elastic_mobility``, the flexible wall's in the retained modes (0: a rigid cage)."""
-    wall_mobility = elastic_mobility + cage_mobility(
-        b, P_j, 0.5 * p.ball_diameter, cage_pos, axis, p.cage_mass, p.cage_ix, p.cage_it,
-        frame[1], p.pocket_model == 2)
+    rows x_p, y_p (radial), z_p (models 1 and 2). ``wall``: the pocket wall's mobility
+    record (kernels.pocket.contact_mobility) for the squeeze film's cap."""
     if p.pocket_model == 1:
         Fball, Fpocket, X, FN, vs = pocket_contact_solid(
             b, v, w, P_j, V_j, cage_w, frame, flex, p.rim_offset, p.rim_points,
             p.rim_fine_points, p.rim_refine_tol, p.pocket_ball_radius, p.pocket_skip_radius, p.pocket_gap,
             p.pocket_film_stiffness, p.pocket_kn, p.pocket_damping, p.pocket_friction,
-            p.pocket_vreg, p.pocket_film, wall_mobility)
+            p.pocket_vreg, p.pocket_film, wall)
     elif p.pocket_model == 2:
         Fball, Fpocket, X, FN, vs = pocket_contact_cylinder(
             b, v, w, P_j, V_j, cage_w, frame[1], p.pocket_gap, p.ball_diameter,
             p.pocket_film_stiffness, p.pocket_kn, p.pocket_damping, p.pocket_friction,
-            p.pocket_vreg, p.pocket_film, wall_mobility)
+            p.pocket_vreg, p.pocket_film, wall)
     else:
         Fball, Fpocket, X, FN, vs = pocket_contact_full(
             b, v, w, P_j, V_j, cage_w, p.pocket_gap, p.ball_diameter, p.pocket_film_stiffness, p.pocket_kn, p.pocket_damping,
-            p.pocket_friction, p.pocket_vreg, p.pocket_film, wall_mobility)
+            p.pocket_friction, p.pocket_vreg, p.pocket_film, wall)
     for i in range(3):
         Fb[i] += Fball[i]
         F_c[i] += Fpocket[i]
@@ -375,6 +350,7 @@ def rhs(t, y, dy, p, flex, tab, rows, diag):
     sides = np.ones((Z, 3))
     shift = np.zeros(Z)
     mobility = np.zeros(Z)             # the flexible pocket walls' (0: rigid cage)
+    wall = np.zeros(WALL_SIZE)         # pocket j's wall: mobility[j] and the rigid cage's
     Fq = np.zeros(n_q)
     f_local = np.empty(3)
     a_c = np.empty(3)
@@ -395,6 +371,7 @@ def rhs(t, y, dy, p, flex, tab, rows, diag):
         if cage_on:
             pocket_positions(y, p, c0, P, V)
             cage_axis(y, c0, a_c)
+            rigid_wall(wall, p.cage_mass, p.cage_ix, p.cage_it, cage_pos, a_c)
         if cage_on and p.pocket_model >= 1 and not flexible:   # solid or cylinder: its frame per
             for j in range(Z):                               # pocket (flexible: pocket_translations)
                 flexcage.pocket_frame(P[j], cage_pos, a_c, frames[j])
@@ -433,8 +410,9 @@ def rhs(t, y, dy, p, flex, tab, rows, diag):
             diag[dg + DG_QI], diag[dg + DG_QO] = Qi, Qo
             diag[dg + DG_ALPHA_I], diag[dg + DG_ALPHA_O] = ai, ao
             if cage_on:
+                wall[0] = mobility[j]
                 pv, pw = pocket_forces(b, v, w, P[j], V[j], cage_pos, cage_w, p, Fb, Mb, F_c,
-                                       M_c, diag, dg, flex, frames[j], a_c, mobility[j])
+                                       M_c, diag, dg, flex, frames[j], wall)
                 pocket_pv += pv
                 pocket_power += pw
                 if flexible:

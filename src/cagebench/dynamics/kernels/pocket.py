@@ -61,16 +61,42 @@ def ball_in_concave_sphere_Kn(D, R_pocket, E_ball, nu_ball, E_cage, nu_cage):
     return 2.0 / 3.0 * E_eff * math.sqrt(1.0 / inv_R)
 
 
+WALL_SIZE = 10   # contact_mobility's record: elastic, 1/m, 1/I_x, 1/I_t, centre (3), axis (3)
+
+
+@numba.njit(cache=True)
+def rigid_wall(wall, m, Ix, It, centre, axis):
+    """Fill the rigid cage's part of a `contact_mobility` record (wall[0], the elastic
+    mobility, is the caller's)."""
+    wall[1], wall[2], wall[3] = 1.0 / m, 1.0 / Ix, 1.0 / It
+    for i in range(3):
+        wall[4 + i] = centre[i]
+        wall[7 + i] = axis[i]
+
+
+@numba.njit(cache=True)
+def contact_mobility(wall, X, n0, n1, n2):
+    """Inverse effective mass of the pocket wall along the contact normal n at the contact
+    point X: the flexible wall's wall[0] (kernels.flexcage.wall_mobility) plus the rigid
+    cage's 1/m + (r × n)ᵀ I⁻¹ (r × n), r = X − centre (the mass centre), I axisymmetric
+    about the axis: a unit impulse along n at X changes X's velocity along n by this much."""
+    r0, r1, r2 = X[0] - wall[4], X[1] - wall[5], X[2] - wall[6]
+    c0, c1, c2 = r1 * n2 - r2 * n1, r2 * n0 - r0 * n2, r0 * n1 - r1 * n0
+    ca = c0 * wall[7] + c1 * wall[8] + c2 * wall[9]
+    return wall[0] + wall[1] + ca * ca * wall[2] + (c0 * c0 + c1 * c1 + c2 * c2 - ca * ca) * wall[3]
+
+
 @numba.njit(cache=True)
 def _normal_contact(ball_center, ball_velocity, ball_omega, pocket_center, pocket_velocity,
                     cage_omega, n0, n1, n2, x, in_contact, rb, g, Kc, Kn, C_bc, mu_bc, v_reg,
-                    film, wall_mobility=0.0):
+                    film, wall=None):
     """The pocket force law along the unit normal n (ball centre to contact point) at the
     effective offset x (`pocket_normal_force`): contact point X = ball_center + rb n;
     while ``in_contact``, with film.model COULOMB damping C_bc on the normal approach
     speed and regularised Coulomb friction on the sliding speed at X, with FILM the
     lubricated law of kernels.pocket_film (squeeze film, viscous shear; C_bc unused;
-    ``wall_mobility``: the flexible pocket wall's, for the squeeze cap). Returns (F_ball, F_pocket, X, F_N, v_slide)."""
+    ``wall``: the pocket wall's mobility record of `contact_mobility` for the squeeze
+    cap, None for an immovable wall). Returns (F_ball, F_pocket, X, F_N, v_slide)."""
     F_ball = np.zeros(3)
     F_pocket = np.zeros(3)
     X = np.zeros(3)
@@ -96,10 +122,11 @@ def _normal_contact(ball_center, ball_velocity, ball_omega, pocket_center, pocke
     Ft = 0.0
     if in_contact and film.model == FILM:      # entrainment: mean surface speed vs the ball
         k_el = Kc + 1.5 * Kn * math.sqrt(x - g)     # contact stiffness dF/dx
+        mob = 0.0 if wall is None else contact_mobility(wall, X, n0, n1, n2)
         FN, Ft, _ = film_forces(film, FN, k_el, vn, 0.5 * (vb0 + vp0) - ball_velocity[0],
                                 0.5 * (vb1 + vp1) - ball_velocity[1],
                                 0.5 * (vb2 + vp2) - ball_velocity[2], n0, n1, n2, vs, mu_bc,
-                                v_reg, wall_mobility)
+                                v_reg, mob)
     elif in_contact:
         FN += C_bc * vn
     if FN < 0.0:
@@ -121,19 +148,19 @@ def _normal_contact(ball_center, ball_velocity, ball_omega, pocket_center, pocke
 @numba.njit(cache=True)
 def pocket_contact_full(ball_center, ball_velocity, ball_omega, pocket_center,
                         pocket_velocity, cage_omega, g, D, Kc, Kn, C_bc, mu_bc,
-                        v_reg, film, wall_mobility=0.0):
+                        v_reg, film, wall=None):
     """`pocket_contact` plus (F_normal [N], sliding speed [m/s]) for wear and heat."""
     # docs/model.md section 4: normal law + damping + regularised Coulomb friction
     return _offset_contact(ball_center, ball_velocity, ball_omega, pocket_center, pocket_velocity,
                            cage_omega, ball_center[0] - pocket_center[0],
                            ball_center[1] - pocket_center[1], ball_center[2] - pocket_center[2],
-                           g, D, Kc, Kn, C_bc, mu_bc, v_reg, film, wall_mobility)
+                           g, D, Kc, Kn, C_bc, mu_bc, v_reg, film, wall)
 
 
 @numba.njit(cache=True)
 def _offset_contact(ball_center, ball_velocity, ball_omega, pocket_center, pocket_velocity,
                     cage_omega, d0, d1, d2, g, D, Kc, Kn, C_bc, mu_bc, v_reg, film,
-                    wall_mobility=0.0):
+                    wall=None):
     """The pocket law along the offset (d0, d1, d2) that closes the gap: none at a zero
     offset, or inside the gap without a film term."""
     dn = math.sqrt(d0 * d0 + d1 * d1 + d2 * d2)
@@ -141,13 +168,13 @@ def _offset_contact(ball_center, ball_velocity, ball_omega, pocket_center, pocke
         return np.zeros(3), np.zeros(3), ball_center.copy(), 0.0, 0.0
     return _normal_contact(ball_center, ball_velocity, ball_omega, pocket_center,
                            pocket_velocity, cage_omega, d0 / dn, d1 / dn, d2 / dn, dn, dn > g,
-                           0.5 * D, g, Kc, Kn, C_bc, mu_bc, v_reg, film, wall_mobility)
+                           0.5 * D, g, Kc, Kn, C_bc, mu_bc, v_reg, film, wall)
 
 
 @numba.njit(cache=True)
 def pocket_contact_cylinder(ball_center, ball_velocity, ball_omega, pocket_center,
                             pocket_velocity, cage_omega, axis, g, D, Kc, Kn, C_bc, mu_bc,
-                            v_reg, film, wall_mobility=0.0):
+                            v_reg, film, wall=None):
     """`pocket_contact_full` for a cylindrical pocket (a drilled window): the cylinder of
     radius D/2 + g about ``axis`` (the pocket's radial direction, a unit vector) through
     the pocket centre. Only the offset perpendicular to the axis closes the gap: the ball
@@ -160,7 +187,7 @@ def pocket_contact_cylinder(ball_center, ball_velocity, ball_omega, pocket_cente
     s = d0 * axis[0] + d1 * axis[1] + d2 * axis[2]
     return _offset_contact(ball_center, ball_velocity, ball_omega, pocket_center, pocket_velocity,
                            cage_omega, d0 - s * axis[0], d1 - s * axis[1], d2 - s * axis[2],
-                           g, D, Kc, Kn, C_bc, mu_bc, v_reg, film, wall_mobility)
+                           g, D, Kc, Kn, C_bc, mu_bc, v_reg, film, wall)
 
 
 def ball_in_concave_cylinder_Kn(D, R_pocket, E_ball, nu_ball, E_cage, nu_cage):
@@ -492,7 +519,7 @@ def _sq(table, i, o0, o1, o2):
 def pocket_contact_solid(ball_center, ball_velocity, ball_omega, pocket_center,
                          pocket_velocity, cage_omega, frame, block, start, n_coarse, n_fine,
                          refine_tol, ball_radius, skip_radius, g, Kc, Kn, C_bc, mu_bc, v_reg,
-                         film, wall_mobility=0.0):
+                         film, wall=None):
     """`pocket_contact_full` against the crown pocket's face and rims: returns
     (F_ball, F_pocket, X, F_normal, sliding speed).
 
@@ -523,9 +550,9 @@ def pocket_contact_solid(ball_center, ball_velocity, ball_omega, pocket_center,
     n2 = frame[0, 2] * out[1] + frame[1, 2] * out[2] + frame[2, 2] * out[3]
     return _normal_contact(ball_center, ball_velocity, ball_omega, pocket_center,
                            pocket_velocity, cage_omega, n0, n1, n2, x, delta > 0.0, ball_radius,
-                           g, Kc, Kn, C_bc, mu_bc, v_reg, film, wall_mobility)
+                           g, Kc, Kn, C_bc, mu_bc, v_reg, film, wall)
 
 
-__all__ = ["pocket_normal_force", "ball_in_concave_sphere_Kn", "ball_in_concave_cylinder_Kn",
+__all__ = ["WALL_SIZE", "rigid_wall", "contact_mobility", "pocket_normal_force", "ball_in_concave_sphere_Kn", "ball_in_concave_cylinder_Kn",
            "pocket_contact", "pocket_contact_full", "pocket_contact_cylinder", "pocket_contact_solid", "solid_gap_and_normal", "solid_contact", "rim_line_contact", "rim_block",
            "gap_and_normal", "face_point_is_material"]
